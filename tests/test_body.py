@@ -5,8 +5,6 @@ import pytest
 
 import swimkit as sk
 from swimkit.errors import InputError
-from swimkit.geometry.body import segment_geometry
-from swimkit.mechanics.forces import projections
 
 SHAPES = np.array([[0.0, 0.0], [0.4, -0.9], [-1.2, 0.3], [1.0, 1.0]])
 
@@ -62,15 +60,22 @@ def test_head_is_perpendicular_at_the_head_tip():
 
 @pytest.mark.parametrize("frame", ["average", "middle"])
 @pytest.mark.parametrize("head", [False, True])
-def test_segment_projections_equal_element_projections(frame, head):
-    # The fast per-segment path must give G^T t and G^T n of the element path to round-off.
-    body = sk.Body(head=head, frame=frame, elements_per_link=5, head_elements=3)
-    a = np.random.default_rng(3).uniform(-2, 2, (20, 2))
-    p_el = projections(body.geometry(a))
-    p_seg = projections(segment_geometry(body, a))
-    np.testing.assert_allclose(p_seg.gt, p_el.gt, atol=1e-15)
-    np.testing.assert_allclose(p_seg.gn, p_el.gn, atol=1e-15)
-    np.testing.assert_allclose(p_seg.tangents, p_el.tangents, atol=1e-15)
+def test_velocity_map_matches_finite_differences(frame, head):
+    # The shape columns of G are d r_e / d alpha in the moving body frame: a point's body-frame
+    # velocity is d/dt of its body-frame position (central differences, step 1e-6 rad) plus the
+    # frame's own motion, which the xi columns carry. With xi = 0: v_e = d r_e / d alpha alpha_dot.
+    body = sk.Body(n_links=4, head=head, frame=frame, elements_per_link=5, head_elements=3)
+    rng = np.random.default_rng(3)
+    for a in rng.uniform(-1.5, 1.5, (5, 3)):
+        g = body.geometry(a)
+        for j in range(3):
+            d = np.zeros(3)
+            d[j] = 1e-6
+            fd = (body.geometry(a + d).positions - body.geometry(a - d).positions) / 2e-6
+            np.testing.assert_allclose(g.jacobian[:, :, 3 + j], fd, atol=1e-8)
+        # the xi columns: unit translation and r^perp for rotation
+        np.testing.assert_allclose(g.jacobian[:, 0, 2], -g.positions[:, 1], atol=1e-15)
+        np.testing.assert_allclose(g.jacobian[:, 1, 2], g.positions[:, 0], atol=1e-15)
 
 
 @pytest.mark.parametrize("kwargs, name", [({"n_links": 1}, "n_links"), ({"link_length": 0}, "link_length"),

@@ -43,6 +43,38 @@ class JointModel(ABC):
         """Parameters for provenance."""
         return {"type": type(self).__name__}
 
+    def kernel_spec(self, batch: int, n_joints: int):
+        """The bundle of the compiled joint law (:class:`swimkit.kernels.bundles.JointSpec`) for a
+        batch of ``batch`` rows, or None for a model with only its Python methods (then the
+        generic driver solves it)."""
+        return None
+
+
+def compiled_torque(spec, batch_size: int | None, alpha: np.ndarray, psi: np.ndarray
+                    ) -> tuple[np.ndarray, np.ndarray]:
+    """Torque (..., nj) and stiffness (..., nj, nj) of a compiled joint law at ``alpha``, ``psi``.
+
+    For a model batched over B rows the leading axis of ``alpha`` (broadcast with ``psi``) is the
+    batch axis; otherwise every state uses row 0.
+    """
+    from ..kernels.batch import joint_law_batch
+
+    alpha, psi = np.broadcast_arrays(np.asarray(alpha, float), np.asarray(psi, float))
+    nj = alpha.shape[-1]
+    lead = alpha.shape[:-1]
+    if batch_size is None:
+        rows = np.zeros(lead, dtype=np.int64)
+    else:
+        if len(lead) == 0 or lead[0] != batch_size:
+            raise ValueError(f"a model batched over {batch_size} rows needs states with that leading axis, got {lead}")
+        rows = np.broadcast_to(np.arange(batch_size).reshape((batch_size,) + (1,) * (len(lead) - 1)), lead)
+    flat_a = np.ascontiguousarray(alpha.reshape(-1, nj))
+    flat_p = np.ascontiguousarray(psi.reshape(-1, nj))
+    tau = np.empty(flat_a.shape)
+    kmat = np.empty(flat_a.shape + (nj,))
+    joint_law_batch(spec, np.ascontiguousarray(rows.reshape(-1), dtype=np.int64), flat_a, flat_p, tau, kmat)
+    return tau.reshape(lead + (nj,)), kmat.reshape(lead + (nj, nj))
+
 
 def torque_scale(medium: Medium, link_length: float, speed: float) -> float:
     """The medium's torque scale ``tau_ref = f(speed) L^2`` in N m (``C_S L^2`` for granular media).

@@ -35,7 +35,8 @@ from ..errors import InputError
 from ..gaits.base import Gait
 from ..media.base import Medium
 from ..validation import check_nonnegative, check_positive
-from .base import JointModel, torque_scale
+from ..kernels.bundles import JOINT_CABLE, JointSpec
+from .base import JointModel, compiled_torque, torque_scale
 
 #: Defaults in units of the medium's torque scale tau_ref = C_S L^2 (physics.md section 4).
 DEFAULT_K_SKIN_REL = 0.05
@@ -159,16 +160,23 @@ class CableJoints(JointModel):
         return (2.0 * _column(self.G) - 1.0) * self.amplitude
 
     def region(self, psi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Compliant region ``(alpha_min, alpha_max)`` in rad for commands ``psi`` (..., n)."""
+        """Compliant region ``(alpha_min, alpha_max)`` in rad for commands ``psi`` (..., n)
+        (leading axis the batch for a batched model), from the compiled law
+        :func:`swimkit.kernels.laws.cable_region`."""
+        from ..kernels.batch import cable_region_batch
+
         psi = np.asarray(psi, float)
-        g = self.gamma
-        if g.ndim == 2 and psi.ndim == 3:  # (B, T, n) commands over time
-            g = g[:, None, :]
-        m = np.minimum(self.amplitude, g)
-        c = self.slack_ratio
-        lo = np.where(psi >= g, psi, m - c * (g - psi))
-        hi = np.where(psi <= -g, psi, -m + c * (g + psi))
-        return lo, hi
+        nj = psi.shape[-1]
+        lead = psi.shape[:-1]
+        if self.batch_size is None:
+            G = np.full(lead, float(self.G))
+        else:
+            G = np.broadcast_to(self.G.reshape((self.batch_size,) + (1,) * (len(lead) - 1)), lead)
+        amp = np.ascontiguousarray(np.broadcast_to(self.amplitude, (nj,)), dtype=float)
+        flat = np.ascontiguousarray(psi.reshape(-1, nj))
+        lo, hi = np.empty(flat.shape), np.empty(flat.shape)
+        cable_region_batch(np.ascontiguousarray(G, dtype=float).reshape(-1), amp, float(self.slack_ratio), flat, lo, hi)
+        return lo.reshape(psi.shape), hi.reshape(psi.shape)
 
     def bound_inverse(self, alpha: np.ndarray, alpha_dot: np.ndarray) -> np.ndarray:
         """The command that puts the driving cable's bound at ``alpha`` (rad): the lower bound
@@ -185,23 +193,23 @@ class CableJoints(JointModel):
         down = np.where(alpha > -m, (alpha + m) / c - g, np.where(alpha <= -g, alpha, -g))
         return np.where(np.asarray(alpha_dot) >= 0, up, down)
 
+    def kernel_spec(self, batch: int, n_joints: int) -> JointSpec:
+        """The compiled law's bundle for ``batch`` rows."""
+        G = np.ascontiguousarray(np.broadcast_to(self.G, (batch,)), dtype=float)
+        amp = np.ascontiguousarray(np.broadcast_to(self.amplitude, (n_joints,)), dtype=float)
+        stop = 0.0 if self.joint_limit is None else float(self.joint_limit)
+        return JointSpec(JOINT_CABLE, np.zeros((1, n_joints, n_joints)), G, amp, float(self.k_skin),
+                         float(self.k_cable), float(self.slack_ratio), stop, float(self.stop_stiffness))
+
     def torque(self, alpha: np.ndarray, psi: np.ndarray) -> np.ndarray:
-        lo, hi = self.region(psi)
-        alpha = np.asarray(alpha, float)
-        tau = (-self.k_skin * alpha + self.k_cable * np.maximum(lo - alpha, 0.0)
-               - self.k_cable * np.maximum(alpha - hi, 0.0))
-        if self.joint_limit is not None:
-            lim, ks = self.joint_limit, self.stop_stiffness
-            tau = tau - ks * np.maximum(alpha - lim, 0.0) + ks * np.maximum(-lim - alpha, 0.0)
-        return tau
+        return self._law(alpha, psi)[0]
 
     def stiffness(self, alpha: np.ndarray, psi: np.ndarray) -> np.ndarray:
-        lo, hi = self.region(psi)
-        alpha = np.asarray(alpha, float)
-        k = self.k_skin + self.k_cable * ((alpha < lo).astype(float) + (alpha > hi).astype(float))
-        if self.joint_limit is not None:
-            k = k + self.stop_stiffness * (np.abs(alpha) > self.joint_limit).astype(float)
-        return k[..., :, None] * np.eye(alpha.shape[-1])
+        return self._law(alpha, psi)[1]
+
+    def _law(self, alpha: np.ndarray, psi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        nj = np.shape(alpha)[-1]
+        return compiled_torque(self.kernel_spec(self.batch_size or 1, nj), self.batch_size, alpha, psi)
 
     def engagement(self, alpha: np.ndarray, psi: np.ndarray) -> np.ndarray:
         """+1 where the right (lower-bound) cable is taut, -1 for the left one, 0 inside, 2 both."""

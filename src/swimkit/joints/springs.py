@@ -9,7 +9,8 @@ from typing import Callable
 import numpy as np
 
 from ..errors import InputError
-from .base import JointModel
+from ..kernels.bundles import JOINT_SPRING, JointSpec
+from .base import JointModel, compiled_torque
 
 
 def _as_matrix(K: np.ndarray | float, n: int = 2) -> np.ndarray:
@@ -71,8 +72,13 @@ class LinearSpring(JointModel):
 
         return replace(self, K=self.K[np.asarray(rows)])
 
+    def kernel_spec(self, batch: int, n_joints: int) -> JointSpec:
+        """The compiled law's bundle for ``batch`` rows."""
+        K = np.ascontiguousarray(np.broadcast_to(self.K, (batch, n_joints, n_joints)), dtype=float)
+        return JointSpec(JOINT_SPRING, K, np.zeros(batch), np.ones(n_joints), 0.0, 0.0, 1.0, 0.0, 0.0)
+
     def torque(self, alpha: np.ndarray, psi: np.ndarray) -> np.ndarray:
-        return (self.K @ (np.asarray(psi) - np.asarray(alpha))[..., None])[..., 0]
+        return compiled_torque(self.kernel_spec(self.batch_size or 1, self.K.shape[-1]), self.batch_size, alpha, psi)[0]
 
     def stiffness(self, alpha: np.ndarray, psi: np.ndarray) -> np.ndarray:
         return np.broadcast_to(self.K, np.shape(alpha)[:-1] + self.K.shape[-2:])

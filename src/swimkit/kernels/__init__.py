@@ -1,13 +1,22 @@
-"""Compiled fast path (numba) for the forward dynamics of compliant swimmers.
+"""The compiled physics core of swimkit (numba): one implementation of every law and step.
 
-:func:`supports` tells whether a (medium, joints) pair can run compiled; :func:`integrate_compliant`
-runs the implicit time loop of :func:`swimkit.dynamics.forward.simulate` for a batch of
-trajectories. The low-level kernels (geometry, force laws, joint laws) live in :mod:`._core` and
-take plain arrays; :mod:`.driver` packs swimkit objects into them.
+Plain arrays and named bundles in, plain arrays out; this package imports only numpy, numba,
+math and itself (a test enforces it). Modules, one concept each:
+
+* :mod:`.bundles`: the named bundles (body, medium, joints, force terms, solver settings) and codes;
+* :mod:`.geometry`: the link chain in the body frame, element geometry, SE(2) step;
+* :mod:`.laws`: the media's resistive-force laws and the joints' torque laws;
+* :mod:`.terms`: force terms beyond the medium (tow, tether), with the pose;
+* :mod:`.linalg`: small dense solves;
+* :mod:`.balance`: generalised force and the residual of the balance;
+* :mod:`.newton`: the damped Newton iteration;
+* :mod:`.stepper`: robust solve sequences and the time loops (pose inside the step);
+* :mod:`.batch`: batched entry points for the friendly objects.
+
+The friendly objects pack themselves into bundles (``kernel_spec()``); :mod:`swimkit.engine`
+drives these kernels over threads and checks every result.
 """
 
-from .driver import (element_geometry, force_and_jacobian, generalised_force, integrate_compliant,
-                     joint_torque, supports)
+from . import balance, batch, bundles, geometry, laws, linalg, newton, stepper, terms
 
-__all__ = ["supports", "integrate_compliant", "element_geometry", "force_and_jacobian",
-           "generalised_force", "joint_torque"]
+__all__ = ["balance", "batch", "bundles", "geometry", "laws", "linalg", "newton", "stepper", "terms"]

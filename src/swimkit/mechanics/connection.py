@@ -16,11 +16,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..geometry.body import Body, segment_geometry
+from ..engine import DEFAULT_SETTINGS, choose
+from ..engine.compiled import linear_connection
+from ..geometry.body import Body
 from ..media.base import Medium
 from ..validation import check_int, check_positive
 from .balance import DEFAULT_TOL, body_velocity_at
-from .forces import linear_drag_matrix
+from .forces import drag_matrix
 
 #: Shape-velocity magnitude (rad/s) at which the granular connection is sampled.
 DEFAULT_PROBE_SPEED = 1.0
@@ -63,8 +65,8 @@ def local_connection(body: Body, medium: Medium, alpha: np.ndarray, n_directions
         Tolerance of the nonlinear balance.
     chunk : int
         Shapes per vectorised block (bounds memory).
-    engine : {"auto", "numpy", "numba"}
-        Body-velocity solver of nonlinear media (see :func:`~swimkit.mechanics.balance.body_velocity_at`).
+    engine : {"auto", "compiled", "generic"}
+        See :func:`swimkit.engine.choose`.
     """
     alpha = np.asarray(alpha, float)
     nj = body.n_joints
@@ -74,10 +76,13 @@ def local_connection(body: Body, medium: Medium, alpha: np.ndarray, n_directions
     A = np.empty((nb, 3, nj))
     nonlin = np.zeros(nb)
     if medium.is_linear:
-        for start in range(0, nb, chunk):
-            sl = slice(start, start + chunk)
-            M = linear_drag_matrix(segment_geometry(body, flat[sl]), medium)
-            A[sl] = -np.linalg.solve(M[:, :3, :3], M[:, :3, 3:])
+        if choose(engine, medium) == "compiled":
+            A = linear_connection(body.kernel_spec(), medium.kernel_spec(), flat, DEFAULT_SETTINGS)
+        else:
+            for start in range(0, nb, chunk):
+                sl = slice(start, start + chunk)
+                M = drag_matrix(body.geometry(flat[sl]), medium)
+                A[sl] = -np.linalg.solve(M[:, :3, :3], M[:, :3, 3:])
         return Connection(A.reshape(lead + (3, nj)), nonlin.reshape(lead))
 
     check_positive("probe_speed", probe_speed, "rad/s")

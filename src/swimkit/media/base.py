@@ -86,11 +86,9 @@ class Medium(ABC):
         """Force components ``(f_t, f_n)`` (N/m) only; see :meth:`force_and_jacobian_tn`."""
         return self.force_and_jacobian_tn(a, b, t)[:2]
 
-    def linear_tn_coefficients(self) -> tuple[float, float] | None:
-        """``(c_t, c_n)`` if the law is ``f_t = -c_t a, f_n = -c_n b`` (N s/m^2), else None.
-
-        Lets the balance build a linear medium's drag matrix in closed form per segment.
-        """
+    def kernel_spec(self):
+        """The bundle of the compiled law (:class:`swimkit.kernels.bundles.MediumSpec`), or None for
+        a medium that only has its Python methods (then the generic driver solves it)."""
         return None
 
     @abstractmethod
@@ -136,3 +134,25 @@ def assemble_from_tn(ft: np.ndarray, fn: np.ndarray, jtn: np.ndarray, t: np.ndar
     dfdv[..., 1, 0] = c * tx - d * ty
     dfdv[..., 1, 1] = c * ty + d * tx
     return f, dfdv
+
+
+def compiled_law_tn(spec, a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, ...]:
+    """``(f_t, f_n, j_tt, j_tn, j_nt, j_nn)`` of a compiled law (``spec``) at (a, b) of any shape."""
+    from ..kernels.batch import medium_law_batch
+
+    a, b = np.broadcast_arrays(np.asarray(a, float), np.asarray(b, float))
+    out = np.empty((6, a.size))
+    medium_law_batch(spec, 1.0, np.ascontiguousarray(a).ravel(), np.ascontiguousarray(b).ravel(), out)
+    return tuple(out[i].reshape(a.shape) for i in range(6))
+
+
+def cartesian_from_tn(medium: "Medium", v: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``(f, df/dv)`` in Cartesian axes from the medium's (t, n) law (frame-indifferent media)."""
+    v = np.asarray(v, float)
+    t, n = tangent_normal_frame(np.asarray(t, float))
+    a = np.sum(v * t, axis=-1)
+    b = np.sum(v * n, axis=-1)
+    ft, fn, jtt, jtn_, jnt, jnn = medium.force_and_jacobian_tn(a, b)
+    jtn = np.empty(a.shape + (2, 2))
+    jtn[..., 0, 0], jtn[..., 0, 1], jtn[..., 1, 0], jtn[..., 1, 1] = jtt, jtn_, jnt, jnn
+    return assemble_from_tn(ft, fn, jtn, t, n)

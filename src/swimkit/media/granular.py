@@ -1,9 +1,10 @@
 """Granular resistive force theory: the rate-independent law of Maladen et al. (2009).
 
-With ``psi`` the angle between the element's velocity and its axis (folded into [0, pi/2]),
+With ``chi`` the attack angle between the element's velocity and its axis (folded into [0, pi/2];
+swimkit keeps ``psi`` for the commanded joint angles),
 
-* ``F_perp(psi) = C_S sin(beta0) + C_F sin(psi)`` with ``tan(beta0) = cot(gamma0) sin(psi)``,
-* ``F_par(psi) = C_F cos(psi) + C_L (1 - sin(psi))`` (``C_L = 0`` by default),
+* ``F_perp(chi) = C_S sin(beta0) + C_F sin(chi)`` with ``tan(beta0) = cot(gamma0) sin(chi)``,
+* ``F_par(chi) = C_F cos(chi) + C_L (1 - sin(chi))`` (``C_L = 0`` by default),
 
 and ``f = -F_par sgn(v.t) t - F_perp sgn(v.n) n`` (Maladen, Ding, Li & Goldman, Science 325, 314,
 2009). The law does not depend on speed, which leaves a free joint's speed undetermined; it is
@@ -13,7 +14,7 @@ regularised (``shared/design/physics.md`` section 2) by multiplying the force by
 In (t, n) components ``a = v.t``, ``b = v.n``, ``rho = |v|``, ``s = sqrt(rho^2 + v0^2)``,
 ``c = cot(gamma0)``, ``q = sqrt(rho^2 + c^2 b^2)`` the regularised law reads
 ``f_t = -C_F a / s - C_L a |a| / ((rho + |b|) s)`` and
-``f_n = -C_F b / s - C_S c b rho / (s q)``, which is how it is coded (smooth for v0 > 0).
+``f_n = -C_F b / s - C_S c b rho / (s q)``, which is how the compiled law codes it (smooth for v0 > 0).
 """
 
 from __future__ import annotations
@@ -24,9 +25,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..validation import check_nonnegative, check_positive, check_range
-from .base import Medium, assemble_from_tn, tangent_normal_frame
-
-_TINY = 1e-150
+from ..kernels.bundles import MEDIUM_GRANULAR, MediumSpec
+from .base import Medium, cartesian_from_tn, compiled_law_tn
 
 
 @dataclass(frozen=True)
@@ -84,82 +84,23 @@ class GranularMedium(Medium):
 
         return replace(self, v0=v0)
 
-    def force_and_jacobian(self, v: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        v = np.asarray(v, float)
-        t, n = tangent_normal_frame(np.asarray(t, float))
-        a = np.sum(v * t, axis=-1)
-        b = np.sum(v * n, axis=-1)
-        ft, fn, jtt, jtn_, jnt, jnn = self.force_and_jacobian_tn(a, b)
-        jtn = np.empty(a.shape + (2, 2))
-        jtn[..., 0, 0], jtn[..., 0, 1], jtn[..., 1, 0], jtn[..., 1, 1] = jtt, jtn_, jnt, jnn
-        return assemble_from_tn(ft, fn, jtn, t, n)
+    def kernel_spec(self) -> MediumSpec:
+        """The compiled law's bundle: (C_S, C_F, cot gamma0, C_L, v0)."""
+        return MediumSpec(MEDIUM_GRANULAR, np.array([self.C_S, self.C_F, 1.0 / math.tan(self.gamma0), self.C_L,
+                                                     self.v0]))
 
-    def _common(self, a: np.ndarray, b: np.ndarray):
-        rho2 = a * a + b * b
-        s2 = rho2 + self.v0**2
-        inv_s = 1.0 / np.sqrt(s2)
-        return rho2, s2, inv_s
+    def force_and_jacobian(self, v: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        return cartesian_from_tn(self, v, t)
 
     def force_tn(self, a: np.ndarray, b: np.ndarray, t: np.ndarray | None = None
                  ) -> tuple[np.ndarray, np.ndarray]:
-        a = np.asarray(a, float)
-        b = np.asarray(b, float)
-        rho2, s2, inv_s = self._common(a, b)
-        ft = (-self.C_F) * a * inv_s
-        fn = (-self.C_F) * b * inv_s
-        if self.C_S > 0:
-            c = 1.0 / math.tan(self.gamma0)
-            q = np.sqrt(np.maximum(rho2 + (c * c) * (b * b), _TINY))
-            fn = fn - (self.C_S * c) * b * np.sqrt(rho2) * inv_s / q
-        if self.C_L > 0:
-            den = np.maximum(np.sqrt(rho2) + np.abs(b), _TINY)
-            ft = ft - self.C_L * a * np.abs(a) * inv_s / den
-        return ft, fn
+        return compiled_law_tn(self.kernel_spec(), a, b)[:2]
 
     def force_and_jacobian_tn(self, a: np.ndarray, b: np.ndarray, t: np.ndarray | None = None
                               ) -> tuple[np.ndarray, ...]:
-        """The regularised law and its Jacobian in (t, n) components (see the module docstring)."""
-        a = np.asarray(a, float)
-        b = np.asarray(b, float)
-        rho2, s2, inv_s = self._common(a, b)
-        inv_s2 = 1.0 / s2
-        cf = self.C_F
-        # friction part: -C_F (a, b) / s
-        w = cf * inv_s
-        ft = -w * a
-        fn = -w * b
-        w3 = w * inv_s2
-        ab = w3 * a * b
-        jtt = -w + w3 * a * a
-        jtn = ab
-        jnt = ab
-        jnn = -w + w3 * b * b
-        if self.C_S > 0:
-            # plowing part: -C_S g, g = c b rho / (s q)
-            c = 1.0 / math.tan(self.gamma0)
-            rho = np.sqrt(rho2)
-            q2 = np.maximum(rho2 + (c * c) * (b * b), _TINY * _TINY)
-            inv_q2 = 1.0 / q2
-            base = (self.C_S * c) * rho * inv_s * np.sqrt(inv_q2)  # C_S g / b
-            Cg = base * b
-            inv_rho2 = 1.0 / np.maximum(rho2, _TINY * _TINY)
-            common = inv_rho2 - inv_s2 - inv_q2
-            fn = fn - Cg
-            jnt = jnt - Cg * a * common
-            jnn = jnn - base - Cg * b * (common - (c * c) * inv_q2)
-        if self.C_L > 0:
-            # lift-like parallel part: -C_L k, k = a |a| / ((rho + |b|) s)
-            rho = np.sqrt(rho2)
-            rho_safe = np.maximum(rho, _TINY)
-            absb = np.abs(b)
-            den = np.maximum(rho + absb, _TINY)
-            k = a * np.abs(a) / (den * np.sqrt(s2))
-            dk_da = 2.0 * np.abs(a) * inv_s / den - k * (a / rho_safe) / den - k * a * inv_s2
-            dk_db = -k * (b / rho_safe + np.sign(b)) / den - k * b * inv_s2
-            ft = ft - self.C_L * k
-            jtt = jtt - self.C_L * dk_da
-            jtn = jtn - self.C_L * dk_db
-        return ft, fn, jtt, jtn, jnt, jnn
+        """The regularised law and its Jacobian in (t, n) components (see the module docstring),
+        evaluated by the compiled law :func:`swimkit.kernels.laws.medium_law`."""
+        return compiled_law_tn(self.kernel_spec(), a, b)
 
     def force_scale(self, speed: float) -> float:
         return self.C_S + self.C_F

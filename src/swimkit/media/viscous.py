@@ -7,7 +7,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..validation import check_positive
-from .base import Medium, tangent_normal_frame
+from ..kernels.bundles import MEDIUM_VISCOUS, MediumSpec
+from .base import Medium, cartesian_from_tn, compiled_law_tn, tangent_normal_frame
 
 
 @dataclass(frozen=True)
@@ -41,24 +42,16 @@ class ViscousMedium(Medium):
         cp = self.drag_coefficient
         return cp * (t[..., :, None] * t[..., None, :]) + cp * self.drag_ratio * (n[..., :, None] * n[..., None, :])
 
+    def kernel_spec(self) -> MediumSpec:
+        """The compiled law's bundle: (c_par, c_perp)."""
+        return MediumSpec(MEDIUM_VISCOUS, np.array([self.drag_coefficient, self.drag_coefficient * self.drag_ratio]))
+
     def force_and_jacobian(self, v: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        C = self.drag_tensor(t)
-        return -(C @ np.asarray(v, float)[..., None])[..., 0], -C
+        return cartesian_from_tn(self, v, t)
 
     def force_and_jacobian_tn(self, a: np.ndarray, b: np.ndarray, t: np.ndarray | None = None
                               ) -> tuple[np.ndarray, ...]:
-        a = np.asarray(a, float)
-        b = np.asarray(b, float)
-        cp, cn = self.drag_coefficient, self.drag_coefficient * self.drag_ratio
-        zero = np.zeros(a.shape)
-        return -cp * a, -cn * b, np.full(a.shape, -cp), zero, zero, np.full(a.shape, -cn)
-
-    def force_tn(self, a: np.ndarray, b: np.ndarray, t: np.ndarray | None = None
-                 ) -> tuple[np.ndarray, np.ndarray]:
-        return -self.drag_coefficient * np.asarray(a, float), -self.drag_coefficient * self.drag_ratio * np.asarray(b, float)
-
-    def linear_tn_coefficients(self) -> tuple[float, float]:
-        return self.drag_coefficient, self.drag_coefficient * self.drag_ratio
+        return compiled_law_tn(self.kernel_spec(), a, b)
 
     def force_scale(self, speed: float) -> float:
         return self.drag_coefficient * self.drag_ratio * speed

@@ -1,0 +1,159 @@
+"""Drive the compiled kernels: pack, split over threads, run, check every result.
+
+A state or a trajectory row whose solve did not reach the tolerance raises
+:class:`~swimkit.errors.ConvergenceError` naming how many failed and the worst residual; nothing
+unconverged or non-finite is returned.
+"""
+
+from __future__ import annotations
+
+from concurrent.futures import ThreadPoolExecutor
+from typing import Callable
+
+import numpy as np
+
+from ..errors import ConvergenceError
+from ..kernels import batch, bundles, stepper
+from .settings import SolverSettings
+
+
+def split(fn: Callable[[int, int], None], n: int, threads: int) -> None:
+    """Call ``fn(b0, b1)`` over ``threads`` contiguous ranges covering ``0..n`` (in threads)."""
+    if threads <= 1 or n <= 1:
+        fn(0, n)
+        return
+    bounds = np.linspace(0, n, threads + 1).round().astype(int)
+    with ThreadPoolExecutor(threads) as pool:
+        list(pool.map(lambda i: fn(int(bounds[i]), int(bounds[i + 1])), range(threads)))
+
+
+def _c(a: np.ndarray) -> np.ndarray:
+    return np.ascontiguousarray(a, dtype=float)
+
+
+def body_velocities(body_spec, medium_spec, alphas: np.ndarray, alpha_dots: np.ndarray, scale: np.ndarray,
+                    settings: SolverSettings, what: str, stride: int = 0) -> np.ndarray:
+    """Body velocities (M, 3) at states (M, nj) moving at (M, nj); ``scale`` (3,) of the force and
+    torque residuals. ``stride > 0``: state m is first tried from state m - stride's solution."""
+    alphas, alpha_dots = _c(alphas), _c(alpha_dots)
+    m, nj = alphas.shape
+    xis = np.empty((m, 3))
+    status = np.zeros(m, dtype=np.int64)
+    norms = np.zeros(m)
+    full = np.concatenate([np.asarray(scale, float), np.ones(nj)])
+    joints = _no_joints(m, nj)
+    terms = bundles.no_terms()
+    ks = settings.kernel()
+    split(lambda b0, b1: stepper.body_velocities(b0, b1, alphas, alpha_dots, xis, full, body_spec, medium_spec,
+                                                 joints, terms, ks, status, norms, int(stride)),
+          m, settings.n_threads(max(1, m // 256)))
+    bad = np.flatnonzero(status != bundles.OK)
+    if bad.size or not np.all(np.isfinite(xis)):
+        worst = float(np.max(norms[bad])) if bad.size else float("nan")
+        raise ConvergenceError(f"{what}: Newton did not converge in {settings.max_iter} iterations for {bad.size} "
+                               f"of {m} states (worst scaled residual {worst:.3g}, tolerance {settings.tol:g})")
+    return xis
+
+
+def _no_joints(nb: int, nj: int) -> bundles.JointSpec:
+    """A joint bundle for solves that do not use the joint law (prescribed shapes)."""
+    return bundles.JointSpec(bundles.JOINT_SPRING, np.zeros((1, nj, nj)), np.zeros(1), np.ones(nj), 0.0, 0.0,
+                             1.0, 0.0, 0.0)
+
+
+def linear_connection(body_spec, medium_spec, alphas: np.ndarray, settings: SolverSettings) -> np.ndarray:
+    """The local connection (M, 3, nj) of a linear medium at shapes (M, nj)."""
+    alphas = _c(alphas)
+    m, nj = alphas.shape
+    A = np.empty((m, 3, nj))
+    status = np.zeros(m, dtype=np.int64)
+    split(lambda b0, b1: batch.linear_connection(b0, b1, body_spec, medium_spec, alphas, A, status), m,
+          settings.n_threads(max(1, m // 2048)))
+    if np.any(status != 0):
+        raise ConvergenceError(f"local connection: singular drag matrix at {int(np.sum(status != 0))} of {m} shapes")
+    return A
+
+
+def generalised_force(body_spec, medium_spec, alphas: np.ndarray, qs: np.ndarray, want_jac: bool = True
+                      ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The medium's ``Phi`` (M, P), ``dPhi/dq`` (M, P, P) and dissipation (M,) at states (M, nj), (M, P)."""
+    alphas, qs = _c(alphas), _c(qs)
+    m, npar = qs.shape
+    phi = np.empty((m, npar))
+    dphi = np.zeros((m, npar, npar))
+    diss = np.empty(m)
+    batch.generalised_force_batch(0, m, body_spec, medium_spec, alphas, qs, phi, dphi, diss, want_jac)
+    return phi, dphi, diss
+
+
+def _check(status: np.ndarray, fail_step: np.ndarray, fail_norm: np.ndarray, n: int, settings: SolverSettings,
+           what: str) -> None:
+    nb = status.size
+    if np.any(status == bundles.FAIL_INITIAL):
+        bad = np.flatnonzero(status == bundles.FAIL_INITIAL)
+        raise ConvergenceError(
+            f"{what}: Newton did not converge in {settings.max_iter} iterations for the initial body velocity of "
+            f"{bad.size} of {nb} rows (worst scaled residual {float(np.max(fail_norm[bad])):.3g}, tolerance "
+            f"{settings.tol:g})")
+    if np.any(status != bundles.OK):
+        bad = np.flatnonzero(status != bundles.OK)
+        raise ConvergenceError(
+            f"{what}: Newton did not converge in {settings.max_iter} iterations for {bad.size} of {nb} rows "
+            f"(rows {bad.tolist()[:10]}, first failure at step {int(np.min(fail_step[bad]))} of {n}, worst scaled "
+            f"residual {float(np.max(fail_norm[bad])):.3g}, tolerance {settings.tol:g})")
+
+
+def integrate(body_spec, medium_spec, joint_spec, term_spec, t: np.ndarray, alpha: np.ndarray, qs: np.ndarray,
+              pose: np.ndarray, psi: np.ndarray, psi_dot0: np.ndarray, method: str, scale0: np.ndarray,
+              scale: np.ndarray, settings: SolverSettings, rigid: bool,
+              progress: Callable[[int, int], None] | None = None, chunk: int | None = None) -> None:
+    """Run the time loop of a batch in place.
+
+    Compliant (``rigid`` False): ``alpha[:, 0]`` holds the initial shape, ``psi`` (B, n + 1, nj) the
+    command; fills ``alpha``, ``qs`` (B, n + 1, P) and ``pose`` (B, n + 1, 3) (``pose[:, 0]`` the
+    start). Rigid: ``alpha`` and ``qs[..., 3:]`` hold the prescribed shape and shape velocity;
+    fills ``qs[..., :3]`` and ``pose``. ``progress(step, n)`` is called per chunk of steps.
+    """
+    nb, n1, nj = alpha.shape
+    n = n1 - 1
+    h = float(t[1] - t[0])
+    status = np.zeros(nb, dtype=np.int64)
+    fail_step = np.zeros(nb, dtype=np.int64)
+    fail_norm = np.zeros(nb)
+    ks = settings.kernel()
+    threads = settings.n_threads(nb)
+    if chunk is None:
+        chunk = n if progress is None else max(1, min(n, 50))
+    sc0 = np.concatenate([np.asarray(scale0, float), np.ones(nj)])
+    k = 0
+    while k < n:
+        k1 = min(n, k + chunk)
+        if rigid:
+            fn = (lambda b0, b1, k=k, k1=k1: stepper.run_prescribed(
+                b0, b1, k, k1, h, t, alpha, qs, pose, sc0, body_spec, medium_spec, joint_spec, term_spec, ks, status,
+                fail_step, fail_norm))
+        else:
+            fn = (lambda b0, b1, k=k, k1=k1: stepper.run_compliant(
+                b0, b1, k, k1, method == "bdf2", h, t, alpha, qs, pose, psi, psi_dot0, sc0, scale, body_spec,
+                medium_spec, joint_spec, term_spec, ks, status, fail_step, fail_norm))
+        split(fn, nb, threads)
+        _check(status, fail_step, fail_norm, n, settings, "rigid-joint balance" if rigid else "compliant balance step")
+        if progress is not None:
+            for s in range(k + 1, k1 + 1):
+                progress(s, n)
+        k = k1
+    if not rigid:
+        qs[:, 0] = qs[:, 1]
+    if not (np.all(np.isfinite(alpha)) and np.all(np.isfinite(qs)) and np.all(np.isfinite(pose))):
+        raise ConvergenceError("compiled dynamics produced non-finite values")
+
+
+def outputs(body_spec, medium_spec, term_spec, t: np.ndarray, alpha: np.ndarray, qs: np.ndarray, pose: np.ndarray,
+            settings: SolverSettings) -> tuple[np.ndarray, np.ndarray]:
+    """Joint torques (B, n + 1, nj) N m and dissipation in the medium (B, n + 1) W at every state."""
+    nb, n1, nj = alpha.shape
+    torques = np.empty((nb, n1, nj))
+    dissipation = np.empty((nb, n1))
+    split(lambda b0, b1: stepper.state_outputs(b0, b1, t, alpha, qs, pose, body_spec, medium_spec, term_spec,
+                                               torques, dissipation), nb, settings.n_threads(nb))
+    return torques, dissipation

@@ -1,0 +1,169 @@
+"""Named bundles of plain values passed to the compiled kernels (no swimkit objects here).
+
+Each friendly object of swimkit (``Body``, ``ViscousMedium``, ``GranularMedium``, ``CableJoints``,
+``LinearSpring``, the built-in force terms, ``SolverSettings``) packs itself into one of these
+bundles; the kernels read nothing else. Units are SI.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+
+# --- kinds ----------------------------------------------------------------------------------
+MEDIUM_VISCOUS = 0
+MEDIUM_GRANULAR = 1
+
+JOINT_SPRING = 0
+JOINT_CABLE = 1
+
+TERM_WORLD_FORCE = 1
+TERM_TETHER = 2
+
+FRAME_AVERAGE = 0
+FRAME_MIDDLE = 1
+
+#: Length of a row of :attr:`TermSpec.params`.
+TERM_PARAMS = 8
+
+# --- status codes of a solve or a trajectory row --------------------------------------------
+OK = 0
+FAIL_INITIAL = 1
+FAIL_STEP = 2
+
+# --- residual modes -------------------------------------------------------------------------
+#: Prescribed shape and shape velocity (rigid joints, body velocity at a state): unknown xi only,
+#: geometry fixed during the solve.
+MODE_PRESCRIBED = 0
+#: Compliant implicit step: unknown q = (xi, alpha_dot) with alpha = base + dt alpha_dot.
+MODE_COMPLIANT = 1
+
+
+class BodySpec(NamedTuple):
+    """The link chain (geometry/body.py documents the conventions).
+
+    n_links, elements_per_link, head_elements : int
+    head : int (0/1)
+    frame : int (FRAME_AVERAGE or FRAME_MIDDLE)
+    link_length, diameter : float, m
+    """
+
+    n_links: int
+    elements_per_link: int
+    head_elements: int
+    head: int
+    frame: int
+    link_length: float
+    diameter: float
+
+
+class MediumSpec(NamedTuple):
+    """A resistive-force law.
+
+    kind : MEDIUM_VISCOUS, coefficients (c_par, c_perp) N s/m^2; or MEDIUM_GRANULAR,
+    coefficients (C_S N/m, C_F N/m, cot gamma0, C_L N/m, v0 m/s).
+    """
+
+    kind: int
+    coefficients: np.ndarray
+
+
+class JointSpec(NamedTuple):
+    """The joint law of every batch row.
+
+    kind : JOINT_SPRING (``tau = K (psi - alpha)``, ``K`` (B, nj, nj) N m/rad) or JOINT_CABLE
+    (``G`` (B,), ``amplitude`` A_psi (nj,) rad, ``k_skin``, ``k_cable`` N m/rad, ``slack_ratio``).
+    ``stop`` > 0 adds hard joint stops at +-stop rad, one-sided springs of ``stop_stiffness``.
+    """
+
+    kind: int
+    K: np.ndarray
+    G: np.ndarray
+    amplitude: np.ndarray
+    k_skin: float
+    k_cable: float
+    slack_ratio: float
+    stop: float
+    stop_stiffness: float
+
+
+class TermSpec(NamedTuple):
+    """Force terms beyond the medium: ``kinds`` (T,) int64 and ``params`` (T, TERM_PARAMS)."""
+
+    kinds: np.ndarray
+    params: np.ndarray
+
+
+class Settings(NamedTuple):
+    """Nonlinear-solver settings (swimkit.engine.settings.SolverSettings documents them)."""
+
+    tol: float
+    max_iter: int
+    armijo: float
+    backtrack: np.ndarray
+    continuation: np.ndarray
+    substeps: np.ndarray
+    guide_drag_ratio: float
+
+
+def no_terms() -> TermSpec:
+    """An empty list of force terms."""
+    return TermSpec(np.zeros(0, dtype=np.int64), np.zeros((0, TERM_PARAMS)))
+
+
+class Workspace(NamedTuple):
+    """Scratch arrays of one solve (one thread): geometry, projections, joint law, Newton."""
+
+    ds: np.ndarray
+    pos: np.ndarray
+    tan: np.ndarray
+    jac: np.ndarray
+    backbone: np.ndarray
+    frame_pose: np.ndarray
+    gt: np.ndarray
+    gn: np.ndarray
+    alpha: np.ndarray
+    tau: np.ndarray
+    kmat: np.ndarray
+    g: np.ndarray
+    dgdq: np.ndarray
+    tval: np.ndarray
+    tjq: np.ndarray
+    tjg: np.ndarray
+    r: np.ndarray
+    J: np.ndarray
+    tr: np.ndarray
+    tJ: np.ndarray
+    step: np.ndarray
+    tx: np.ndarray
+    bx: np.ndarray
+    br: np.ndarray
+    bJ: np.ndarray
+    xs: np.ndarray
+    x0: np.ndarray
+    lu: np.ndarray
+    rhs: np.ndarray
+
+
+class StepContext(NamedTuple):
+    """What one nonlinear solve balances.
+
+    mode : MODE_PRESCRIBED (``alpha = base`` fixed, ``alpha_dot = target``; the workspace already
+    holds its geometry) or MODE_COMPLIANT (``alpha = base + dt alpha_dot``, command ``psi =
+    target``, joint law of batch row ``row``).
+    g_prev, xi_prev, hp : the pose inside the step, ``g = g_prev exp(hp (xi_prev + xi))``
+    (``hp`` = 0: the pose is ``g_prev``).
+    time : s, passed to the force terms. creep : multiplier of the medium's creep speed.
+    """
+
+    mode: int
+    base: np.ndarray
+    dt: float
+    target: np.ndarray
+    row: int
+    g_prev: np.ndarray
+    xi_prev: np.ndarray
+    hp: float
+    time: float
+    creep: float

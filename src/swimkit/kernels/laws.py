@@ -1,0 +1,127 @@
+"""The constitutive laws, written once: the media's resistive forces and the joints' torques.
+
+Media act per element in the element's (t, n) basis: ``a = v . t``, ``b = v . n`` (m/s, ``n``
+the tangent turned by +90 degrees); the law returns the force per length ``(f_t, f_n)`` (N/m) on
+the body and its Jacobian ``(j_tt, j_tn, j_nt, j_nn)`` (N s/m^2).
+
+* viscous RFT: ``f_t = -c_par a``, ``f_n = -c_perp b``;
+* granular RFT (Maladen et al. 2009, rate independent), with ``rho = |v|``, creep-regularised by
+  ``s = sqrt(rho^2 + v0^2)``, ``c = cot gamma0`` and ``q = sqrt(rho^2 + c^2 b^2)``:
+  ``f_t = -C_F a / s - C_L a |a| / ((rho + |b|) s)`` and ``f_n = -C_F b / s - C_S c b rho / (s q)``.
+
+The creep speed used is ``v0 * creep`` (``creep`` > 1 during continuation, 1 otherwise).
+
+Joints return the torque each joint delivers in the +alpha sense (N m) and the stiffness
+``-d tau / d alpha`` (N m/rad): a linear series spring ``K (psi - alpha)``, or the paper's cable
+scheme (skin ``-k_skin alpha`` plus one-sided cable springs past the compliant region
+``[alpha_min(psi), alpha_max(psi)]``), either with optional hard stops at ``+-stop``.
+"""
+
+from __future__ import annotations
+
+import math
+
+from numba import njit
+
+from .bundles import JOINT_SPRING, MEDIUM_VISCOUS
+
+_TINY = 1e-150
+_TINY2 = _TINY * _TINY
+
+
+@njit(cache=True)
+def medium_law(medium, creep, a, b):
+    """``(f_t, f_n, j_tt, j_tn, j_nt, j_nn)`` of the medium for one element velocity (a, b)."""
+    c = medium.coefficients
+    if medium.kind == MEDIUM_VISCOUS:
+        return -c[0] * a, -c[1] * b, -c[0], 0.0, 0.0, -c[1]
+    CS, CF, cg, CL = c[0], c[1], c[2], c[3]
+    v0 = c[4] * creep
+    rho2 = a * a + b * b
+    s2 = rho2 + v0 * v0
+    inv_s = 1.0 / math.sqrt(s2)
+    inv_s2 = 1.0 / s2
+    w = CF * inv_s
+    ft = -w * a
+    fn = -w * b
+    w3 = w * inv_s2
+    ab = w3 * a * b
+    jtt = -w + w3 * a * a
+    jtn = ab
+    jnt = ab
+    jnn = -w + w3 * b * b
+    if CS > 0:
+        rho = math.sqrt(rho2)
+        q2 = max(rho2 + (cg * cg) * (b * b), _TINY2)
+        inv_q2 = 1.0 / q2
+        base = (CS * cg) * rho * inv_s * math.sqrt(inv_q2)
+        Cg = base * b
+        inv_rho2 = 1.0 / max(rho2, _TINY2)
+        common = inv_rho2 - inv_s2 - inv_q2
+        fn = fn - Cg
+        jnt = jnt - Cg * a * common
+        jnn = jnn - base - Cg * b * (common - (cg * cg) * inv_q2)
+    if CL > 0:
+        rho = math.sqrt(rho2)
+        rho_safe = max(rho, _TINY)
+        absb = abs(b)
+        den = max(rho + absb, _TINY)
+        k = a * abs(a) / (den * math.sqrt(s2))
+        sb = 1.0 if b > 0 else (-1.0 if b < 0 else 0.0)
+        dk_da = 2.0 * abs(a) * inv_s / den - k * (a / rho_safe) / den - k * a * inv_s2
+        dk_db = -k * (b / rho_safe + sb) / den - k * b * inv_s2
+        ft = ft - CL * k
+        jtt = jtt - CL * dk_da
+        jtn = jtn - CL * dk_db
+    return ft, fn, jtt, jtn, jnt, jnn
+
+
+@njit(cache=True)
+def cable_region(G, amplitude, slack_ratio, psi):
+    """Compliant region ``(alpha_min, alpha_max)`` rad of one joint at command ``psi`` (rad):
+    ``gamma = (2 G - 1) A_psi``, ``m = min(A_psi, gamma)``, ``c = l0 / r``;
+    ``alpha_min = psi if psi >= gamma else m - c (gamma - psi)`` and
+    ``alpha_max = psi if psi <= -gamma else -m + c (gamma + psi)`` (the paper's Eq. gcable)."""
+    g = (2.0 * G - 1.0) * amplitude
+    m = min(amplitude, g)
+    lo = psi if psi >= g else m - slack_ratio * (g - psi)
+    hi = psi if psi <= -g else -m + slack_ratio * (g + psi)
+    return lo, hi
+
+
+@njit(cache=True)
+def joint_law(joints, row, alpha, psi, tau, kmat):
+    """Torque ``tau`` (nj,) N m and stiffness ``kmat`` (nj, nj) N m/rad of batch row ``row``."""
+    nj = alpha.shape[0]
+    if joints.kind == JOINT_SPRING:
+        for i in range(nj):
+            acc = 0.0
+            for j in range(nj):
+                acc += joints.K[row, i, j] * (psi[j] - alpha[j])
+                kmat[i, j] = joints.K[row, i, j]
+            tau[i] = acc
+    else:
+        ks, kc = joints.k_skin, joints.k_cable
+        G = joints.G[row]
+        for i in range(nj):
+            for j in range(nj):
+                kmat[i, j] = 0.0
+            lo, hi = cable_region(G, joints.amplitude[i], joints.slack_ratio, psi[i])
+            al = alpha[i]
+            tau[i] = -ks * al + kc * max(lo - al, 0.0) - kc * max(al - hi, 0.0)
+            k = ks
+            if al < lo:
+                k += kc
+            if al > hi:
+                k += kc
+            kmat[i, i] = k
+    stop = joints.stop
+    if stop > 0.0:
+        for i in range(nj):
+            al = alpha[i]
+            if al > stop:
+                tau[i] -= joints.stop_stiffness * (al - stop)
+                kmat[i, i] += joints.stop_stiffness
+            elif al < -stop:
+                tau[i] += joints.stop_stiffness * (-stop - al)
+                kmat[i, i] += joints.stop_stiffness

@@ -1,0 +1,102 @@
+"""Small dense linear algebra for the Newton steps (no allocation beyond the workspace)."""
+
+from __future__ import annotations
+
+import math
+
+from numba import njit
+
+
+@njit(cache=True)
+def copy1(dst, src):
+    for i in range(src.shape[0]):
+        dst[i] = src[i]
+
+
+@njit(cache=True)
+def copy2(dst, src):
+    for i in range(src.shape[0]):
+        for j in range(src.shape[1]):
+            dst[i, j] = src[i, j]
+
+
+@njit(cache=True)
+def solve_small(A, r, out, M, x):
+    """``out = A^-1 r`` by Gaussian elimination with partial pivoting (scratch ``M``, ``x``);
+    False if ``A`` is singular."""
+    n = r.shape[0]
+    copy2(M, A)
+    copy1(x, r)
+    for col in range(n):
+        piv = col
+        best = abs(M[col, col])
+        for i in range(col + 1, n):
+            if abs(M[i, col]) > best:
+                best = abs(M[i, col])
+                piv = i
+        if not (best > 0.0) or not math.isfinite(best):
+            return False
+        if piv != col:
+            for k in range(n):
+                tmp = M[col, k]
+                M[col, k] = M[piv, k]
+                M[piv, k] = tmp
+            tmp = x[col]
+            x[col] = x[piv]
+            x[piv] = tmp
+        for i in range(col + 1, n):
+            f = M[i, col] / M[col, col]
+            if f != 0.0:
+                for k in range(col, n):
+                    M[i, k] -= f * M[col, k]
+                x[i] -= f * x[col]
+    for i in range(n - 1, -1, -1):
+        acc = x[i]
+        for k in range(i + 1, n):
+            acc -= M[i, k] * out[k]
+        out[i] = acc / M[i, i]
+    return True
+
+
+@njit(cache=True)
+def newton_direction(J, r, step, M, x, A, g):
+    """``step = -J^-1 r``; for a singular ``J`` the least-squares step of the normal equations with
+    a relative ridge of 1e-14 (zero if even that fails)."""
+    n = step.shape[0]
+    ok = solve_small(J, r, step, M, x)
+    if ok:
+        for i in range(n):
+            if not math.isfinite(step[i]):
+                ok = False
+    if not ok:
+        tr = 0.0
+        for i in range(n):
+            acc = 0.0
+            for k in range(n):
+                acc += J[k, i] * r[k]
+            g[i] = acc
+            for j in range(n):
+                acc = 0.0
+                for k in range(n):
+                    acc += J[k, i] * J[k, j]
+                A[i, j] = acc
+            tr += A[i, i]
+        ridge = 1e-14 * tr / n if tr > 0 else 1e-300
+        for i in range(n):
+            A[i, i] += ridge
+        if not solve_small(A, g, step, M, x):
+            for i in range(n):
+                step[i] = 0.0
+    for i in range(n):
+        step[i] = -step[i]
+
+
+@njit(cache=True)
+def scaled_norm(r, scale):
+    """``max_i |r_i / scale_i|`` (NaN propagates)."""
+    m = 0.0
+    for i in range(r.shape[0]):
+        v = abs(r[i] / scale[i])
+        if not (v <= m):
+            m = v
+    return m

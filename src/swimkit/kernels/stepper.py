@@ -1,0 +1,349 @@
+"""Time loops and robust solve sequences: the implicit step with the pose inside it.
+
+Compliant joints: BDF2 (backward Euler on the first step, or throughout with ``bdf2 = False``),
+
+    alpha_{k+1} = (4 alpha_k - alpha_{k-1}) / 3 + (2/3) h alpha_dot_{k+1},
+
+the balance imposed at ``t_{k+1}`` with the geometry at ``alpha_{k+1}``, and the world pose
+``g_{k+1} = g_k exp(h/2 (xi_k + xi_{k+1}))`` (trapezoidal exponential; on the first step
+``g_1 = g_0 exp(h xi_1)``, since ``q_0`` is taken equal to ``q_1``: the balance at an imposed
+start with a cable at its exact length is singular). A step that Newton cannot solve from the
+extrapolated guess nor from the previous step's velocity is solved by continuation in the creep
+speed (granular media), then by ``m`` backward-Euler substeps for ``m`` in ``settings.substeps``
+(each substep with the same rescue), the pose composed over the substeps.
+
+Rigid joints (prescribed shape): the body velocity at every instant, warm-started from the
+previous instant, with the same pose update; at ``t_0`` from rest.
+
+A robust state solve (prescribed shape, or the first guess of a trajectory): warm start if
+given, else the body velocity in an anisotropic viscous guide (``c_perp / c_par =
+settings.guide_drag_ratio``), then the medium; where Newton stalls, continuation in the creep
+speed through ``settings.continuation`` (multipliers of v0, the last one 1).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from .balance import generalised_force, set_geometry, step_pose
+from .bundles import (FAIL_INITIAL, FAIL_STEP, MEDIUM_GRANULAR, MEDIUM_VISCOUS, MODE_COMPLIANT,
+                      MODE_PRESCRIBED, OK, TERM_PARAMS, MediumSpec, StepContext, TermSpec,
+                      Workspace)
+from .geometry import element_lengths, n_elements
+from .linalg import copy1
+from .newton import solve
+from .terms import add_terms
+
+
+@njit(cache=True)
+def workspace(body):
+    """Scratch arrays for one thread."""
+    ne = n_elements(body)
+    nj = body.n_links - 1
+    npar = 3 + nj
+    return Workspace(element_lengths(body), np.empty((ne, 2)), np.empty((ne, 2)), np.empty((ne, 2, npar)),
+                     np.empty((body.n_links + 1, 2)), np.empty(3), np.empty((ne, npar)), np.empty((ne, npar)),
+                     np.empty(nj), np.empty(nj), np.empty((nj, nj)), np.empty(3), np.empty((3, npar)),
+                     np.empty(npar), np.empty((npar, npar)), np.empty((npar, 3)),
+                     np.empty(npar), np.empty((npar, npar)), np.empty(npar), np.empty((npar, npar)),
+                     np.empty(npar), np.empty(npar), np.empty(npar), np.empty(npar), np.empty((npar, npar)),
+                     np.empty(npar), np.empty(npar), np.empty((npar, npar)), np.empty(npar))
+
+
+@njit(cache=True)
+def with_creep(ctx, creep):
+    return StepContext(ctx.mode, ctx.base, ctx.dt, ctx.target, ctx.row, ctx.g_prev, ctx.xi_prev, ctx.hp,
+                       ctx.time, creep)
+
+
+@njit(cache=True)
+def continuation(ctx, body, medium, joints, terms, settings, ws, x, scale):
+    """Solve ``ctx`` through the creep-speed stages from ``x``; an intermediate stage that blows up
+    restarts from the stage's start. Returns (converged, norm) of the last stage (creep 1)."""
+    xs = ws.xs
+    conv = False
+    norm = np.inf
+    for i in range(settings.continuation.shape[0]):
+        copy1(xs, x)
+        conv, norm = solve(with_creep(ctx, settings.continuation[i]), body, medium, joints, terms, settings, ws,
+                           x, scale)
+        if not math.isfinite(norm):
+            copy1(x, xs)
+    return conv, norm
+
+
+@njit(cache=True)
+def solve_state(ctx, body, medium, joints, terms, settings, ws, x, scale, warm):
+    """Robust solve of a prescribed-shape balance (geometry already in ``ws``): from ``x`` if
+    ``warm``, else (and if that fails) from the viscous guide, then continuation."""
+    if warm:
+        conv, norm = solve(ctx, body, medium, joints, terms, settings, ws, x, scale)
+        if conv:
+            return conv, norm
+    nj = ws.alpha.shape[0]
+    for i in range(3):
+        x[i] = 0.0
+    for j in range(nj):
+        x[3 + j] = ctx.target[j]
+    if medium.kind != MEDIUM_VISCOUS or terms.kinds.shape[0] > 0:
+        guide = MediumSpec(MEDIUM_VISCOUS, np.array([1.0, settings.guide_drag_ratio]))
+        solve(ctx, body, guide, joints, terms, settings, ws, x, scale)
+    copy1(ws.x0, x)
+    conv, norm = solve(ctx, body, medium, joints, terms, settings, ws, x, scale)
+    if not conv and medium.kind == MEDIUM_GRANULAR:  # continuation from the guide's solution
+        copy1(x, ws.x0)
+        conv, norm = continuation(ctx, body, medium, joints, terms, settings, ws, x, scale)
+    return conv, norm
+
+
+@njit(cache=True)
+def compliant_row(row, k0, k1, bdf2, h, t, alpha, qs, pose, psi, psi_dot0, scale0, scale, body, medium, joints,
+                  terms, settings, ws, status, fail_step, fail_norm):
+    """Advance compliant trajectory ``row`` over steps k0..k1-1 (arrays (B, n + 1, ...) in place).
+
+    With k0 == 0 it first sets ``qs[row, 0]``, the first step's guess: the body velocity at
+    ``alpha[row, 0]`` moving with ``psi_dot0[row]``.
+    """
+    nj = alpha.shape[2]
+    npar = 3 + nj
+    x = np.zeros(npar)
+    base = np.empty(nj)
+    target = np.empty(nj)
+    zero3 = np.zeros(3)
+    gnew = np.empty(3)
+    if k0 == 0:
+        for j in range(nj):
+            base[j] = alpha[row, 0, j]
+            target[j] = psi_dot0[row, j]
+        ctx = StepContext(MODE_PRESCRIBED, base, 0.0, target, row, zero3, zero3, 0.0, t[0], 1.0)
+        set_geometry(body, base, ws)
+        conv, norm = solve_state(ctx, body, medium, joints, empty_terms(), settings, ws, x, scale0, False)
+        if not conv:
+            status[row] = FAIL_INITIAL
+            fail_norm[row] = norm
+            return
+        for i in range(npar):
+            qs[row, 0, i] = x[i]
+    for k in range(k0, k1):
+        if (not bdf2) or k == 0:
+            for j in range(nj):
+                base[j] = alpha[row, k, j]
+            dt = h
+        else:
+            for j in range(nj):
+                base[j] = (4.0 * alpha[row, k, j] - alpha[row, k - 1, j]) / 3.0
+            dt = 2.0 * h / 3.0
+        for j in range(nj):
+            target[j] = psi[row, k + 1, j]
+        if k == 0:
+            ctx = StepContext(MODE_COMPLIANT, base, dt, target, row, pose[row, 0], zero3, h, t[1], 1.0)
+        else:
+            ctx = StepContext(MODE_COMPLIANT, base, dt, target, row, pose[row, k], qs[row, k, :3], 0.5 * h,
+                              t[k + 1], 1.0)
+        # 1. the extrapolated guess; 2. the previous step's velocity; 3. continuation in v0
+        for i in range(npar):
+            x[i] = qs[row, 0, i] if k == 0 else 2.0 * qs[row, k, i] - qs[row, k - 1, i]
+        conv, norm = solve(ctx, body, medium, joints, terms, settings, ws, x, scale)
+        if not conv and k > 0:
+            copy1(x, qs[row, k])
+            conv, norm = solve(ctx, body, medium, joints, terms, settings, ws, x, scale)
+        if not conv and medium.kind == MEDIUM_GRANULAR:
+            copy1(x, qs[row, k])
+            conv, norm = continuation(ctx, body, medium, joints, terms, settings, ws, x, scale)
+        if conv:
+            for j in range(nj):
+                alpha[row, k + 1, j] = base[j] + dt * x[3 + j]
+            for i in range(npar):
+                qs[row, k + 1, i] = x[i]
+            step_pose(ctx, x, gnew)
+            for i in range(3):
+                pose[row, k + 1, i] = gnew[i]
+            continue
+        # 4. a violent event within one step: backward-Euler substeps
+        for m in settings.substeps:
+            conv, norm = substeps(row, k, m, h, t, alpha, qs, pose, psi, scale, body, medium, joints, terms,
+                                  settings, ws, x)
+            if conv:
+                break
+        if not conv:
+            status[row] = FAIL_STEP
+            fail_step[row] = k + 1
+            fail_norm[row] = norm
+            return
+
+
+@njit(cache=True)
+def empty_terms():
+    """No force terms (the guess of a trajectory's first step is the free balance)."""
+    return TermSpec(np.zeros(0, dtype=np.int64), np.zeros((0, TERM_PARAMS)))
+
+
+@njit(cache=True)
+def substeps(row, k, m, h, t, alpha, qs, pose, psi, scale, body, medium, joints, terms, settings, ws, x):
+    """Step k of ``row`` by ``m`` backward-Euler substeps, the command interpolated linearly, the
+    pose composed over the substeps. Writes step k + 1 on success; returns (converged, norm)."""
+    nj = alpha.shape[2]
+    npar = 3 + nj
+    base = np.empty(nj)
+    target = np.empty(nj)
+    g = np.empty(3)
+    gnew = np.empty(3)
+    xi_prev = np.empty(3)
+    xs = np.empty(npar)
+    for j in range(nj):
+        base[j] = alpha[row, k, j]
+    for i in range(npar):
+        x[i] = qs[row, k, i]
+    for i in range(3):
+        g[i] = pose[row, k, i]
+        xi_prev[i] = qs[row, k, i]
+    dt = h / m
+    norm = 0.0
+    for s in range(1, m + 1):
+        w = s / m
+        for j in range(nj):
+            target[j] = psi[row, k, j] + w * (psi[row, k + 1, j] - psi[row, k, j])
+        ctx = StepContext(MODE_COMPLIANT, base, dt, target, row, g, xi_prev, 0.5 * dt,
+                          t[k] + w * (t[k + 1] - t[k]), 1.0)
+        copy1(xs, x)
+        conv, norm = solve(ctx, body, medium, joints, terms, settings, ws, x, scale)
+        if not conv and medium.kind == MEDIUM_GRANULAR:
+            copy1(x, xs)
+            conv, norm = continuation(ctx, body, medium, joints, terms, settings, ws, x, scale)
+        if not conv:
+            return False, norm
+        for j in range(nj):
+            base[j] = base[j] + dt * x[3 + j]
+        step_pose(ctx, x, gnew)
+        for i in range(3):
+            g[i] = gnew[i]
+            xi_prev[i] = x[i]
+    for j in range(nj):
+        alpha[row, k + 1, j] = base[j]
+    for i in range(npar):
+        qs[row, k + 1, i] = x[i]
+    for i in range(3):
+        pose[row, k + 1, i] = g[i]
+    return True, norm
+
+
+@njit(cache=True)
+def prescribed_row(row, k0, k1, h, t, alpha, qs, pose, scale, body, medium, joints, terms, settings, ws, status,
+                   fail_step, fail_norm):
+    """Advance prescribed-shape (rigid) trajectory ``row``: ``alpha`` and ``qs[..., 3:]`` hold the
+    shape and shape velocity at every step; solve ``xi`` at steps k0..k1 (k0 == 0: also t_0)."""
+    nj = alpha.shape[2]
+    npar = 3 + nj
+    x = np.zeros(npar)
+    base = np.empty(nj)
+    target = np.empty(nj)
+    gnew = np.empty(3)
+    start = k0
+    if k0 == 0:
+        for j in range(nj):
+            base[j] = alpha[row, 0, j]
+            target[j] = qs[row, 0, 3 + j]
+        ctx = StepContext(MODE_PRESCRIBED, base, 0.0, target, row, pose[row, 0], qs[row, 0, :3], 0.0, t[0], 1.0)
+        set_geometry(body, base, ws)
+        conv, norm = solve_state(ctx, body, medium, joints, terms, settings, ws, x, scale, False)
+        if not conv:
+            status[row] = FAIL_INITIAL
+            fail_norm[row] = norm
+            return
+        for i in range(3):
+            qs[row, 0, i] = x[i]
+    for k in range(start, k1):
+        for j in range(nj):
+            base[j] = alpha[row, k + 1, j]
+            target[j] = qs[row, k + 1, 3 + j]
+        ctx = StepContext(MODE_PRESCRIBED, base, 0.0, target, row, pose[row, k], qs[row, k, :3], 0.5 * h, t[k + 1],
+                          1.0)
+        set_geometry(body, base, ws)
+        for i in range(3):
+            x[i] = qs[row, k, i]
+        for j in range(nj):
+            x[3 + j] = target[j]
+        conv, norm = solve_state(ctx, body, medium, joints, terms, settings, ws, x, scale, True)
+        if not conv:
+            status[row] = FAIL_STEP
+            fail_step[row] = k + 1
+            fail_norm[row] = norm
+            return
+        for i in range(3):
+            qs[row, k + 1, i] = x[i]
+        step_pose(ctx, x, gnew)
+        for i in range(3):
+            pose[row, k + 1, i] = gnew[i]
+
+
+@njit(cache=True, nogil=True)
+def run_compliant(b0, b1, k0, k1, bdf2, h, t, alpha, qs, pose, psi, psi_dot0, scale0, scale, body, medium, joints,
+                  terms, settings, status, fail_step, fail_norm):
+    """Rows b0..b1-1 of a compliant batch (releases the GIL: rows may run on threads)."""
+    ws = workspace(body)
+    for b in range(b0, b1):
+        if status[b] == OK:
+            compliant_row(b, k0, k1, bdf2, h, t, alpha, qs, pose, psi, psi_dot0, scale0, scale, body, medium, joints,
+                          terms, settings, ws, status, fail_step, fail_norm)
+
+
+@njit(cache=True, nogil=True)
+def run_prescribed(b0, b1, k0, k1, h, t, alpha, qs, pose, scale, body, medium, joints, terms, settings, status,
+                   fail_step, fail_norm):
+    """Rows b0..b1-1 of a prescribed-shape batch (releases the GIL)."""
+    ws = workspace(body)
+    for b in range(b0, b1):
+        if status[b] == OK:
+            prescribed_row(b, k0, k1, h, t, alpha, qs, pose, scale, body, medium, joints, terms, settings, ws, status,
+                           fail_step, fail_norm)
+
+
+@njit(cache=True, nogil=True)
+def body_velocities(b0, b1, alphas, alpha_dots, xis, scale, body, medium, joints, terms, settings, status, norms,
+                    stride):
+    """Body velocities balancing the medium at independent states b0..b1-1 (no pose, no terms);
+    with ``stride > 0`` state m is first tried from the solution of state m - stride."""
+    nj = alphas.shape[1]
+    npar = 3 + nj
+    ws = workspace(body)
+    x = np.empty(npar)
+    zero3 = np.zeros(3)
+    for m in range(b0, b1):
+        ctx = StepContext(MODE_PRESCRIBED, alphas[m], 0.0, alpha_dots[m], 0, zero3, zero3, 0.0, 0.0, 1.0)
+        set_geometry(body, alphas[m], ws)
+        warm = stride > 0 and m - stride >= b0 and status[m - stride] == OK
+        if warm:
+            for i in range(3):
+                x[i] = xis[m - stride, i]
+            for j in range(nj):
+                x[3 + j] = alpha_dots[m, j]
+        conv, norm = solve_state(ctx, body, medium, joints, terms, settings, ws, x, scale, warm)
+        for i in range(3):
+            xis[m, i] = x[i]
+        status[m] = OK if conv else FAIL_INITIAL
+        norms[m] = norm
+
+
+@njit(cache=True, nogil=True)
+def state_outputs(b0, b1, t, alpha, qs, pose, body, medium, terms, torques, dissipation):
+    """Joint torques ``-(Phi + terms)[3:]`` (N m) and dissipation in the medium (W) at every
+    stored state of rows b0..b1-1."""
+    nb, n1, nj = alpha.shape
+    npar = 3 + nj
+    ws = workspace(body)
+    zero_jg = np.zeros((npar, 3))
+    for b in range(b0, b1):
+        for k in range(n1):
+            set_geometry(body, alpha[b, k], ws)
+            dissipation[b, k] = generalised_force(ws.gt, ws.gn, ws.ds, medium, 1.0, qs[b, k], ws.r, ws.J, False)
+            if terms.kinds.shape[0] > 0:
+                for p in range(npar):
+                    ws.tval[p] = 0.0
+                add_terms(terms, pose[b, k], ws.pos, ws.jac, ws.ds, qs[b, k], t[k], ws.tval, ws.tjq, zero_jg)
+                for p in range(npar):
+                    ws.r[p] += ws.tval[p]
+            for j in range(nj):
+                torques[b, k, j] = -ws.r[3 + j]
