@@ -1,4 +1,9 @@
-"""Provenance records attached to every result: parameters, swimkit version, frame and units."""
+"""Provenance records attached to every result: parameters, swimkit version, frame and units.
+
+:func:`provenance` is deterministic: the same parameters give the same record, so data files
+that embed it (netCDF, CSV headers) are identical byte for byte across runs. The time of a run
+belongs to its report only: :func:`run_record` adds ``created_utc`` to a provenance record.
+"""
 
 from __future__ import annotations
 
@@ -33,15 +38,28 @@ def _plain(value: Any) -> Any:
 
 
 def provenance(**parameters: Any) -> dict:
-    """A provenance dict: the given parameters plus version, time and platform."""
+    """A provenance dict: the given parameters plus the swimkit, Python and numpy versions.
+
+    It holds no time stamp (nor timings), so that files embedding it are reproducible byte for
+    byte; see :func:`run_record` for a record with the time of the run.
+    """
     return {
         "swimkit_version": __version__,
-        "created_utc": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
         "python": platform.python_version(),
         "numpy": np.__version__,
         "units": "SI inside (m, s, rad, N); displacements reported in body lengths (BL)",
         "parameters": _plain(parameters),
     }
+
+
+def run_record(**parameters: Any) -> dict:
+    """:func:`provenance` plus ``created_utc``, the time of the run (UTC, ISO 8601, seconds).
+
+    For reports (``report.md``), not for data files.
+    """
+    record = provenance(**parameters)
+    return {"swimkit_version": record.pop("swimkit_version"),
+            "created_utc": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"), **record}
 
 
 def to_json(record: dict) -> str:

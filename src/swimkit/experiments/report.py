@@ -18,7 +18,7 @@ from pathlib import Path
 from typing import Callable
 
 from ..errors import SwimkitError
-from ..provenance import provenance
+from ..provenance import run_record
 from . import FIGURES, FigureSpec, get, reproduce_names
 from .swimmer import MEDIA, SwimmerConfig
 
@@ -154,7 +154,7 @@ def render(result: ReproduceResult) -> str:
             lines += [f"![{r.spec.name}]({png[0].name})", ""]
         lines.append(r.spec.summary(r.result))
     lines += derived
-    prov = provenance(quick=result.quick, figures={r.spec.name: _config_record(r.config) for r in result.runs if not r.error})
+    prov = run_record(quick=result.quick, figures={r.spec.name: _config_record(r.config) for r in result.runs if not r.error})
     body = SwimmerConfig().build_body()
     media = {m: SwimmerConfig(medium=m).build_medium().describe() for m in MEDIA}
     lines += ["", "## Parameters and provenance", "",

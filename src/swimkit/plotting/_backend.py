@@ -1,5 +1,0 @@
-"""Select matplotlib's non-interactive Agg backend (swimkit never opens windows)."""
-
-import matplotlib
-
-matplotlib.use("Agg")
