@@ -36,7 +36,7 @@ def test_field_writes_netcdf_and_png(tmp_path, capsys):
     assert fld.connection.shape == (9, 9, 3, 2)
     assert math.isclose(fld.axis[-1], math.radians(60))
     assert np.all(np.isfinite(fld.curl))
-    assert fld.attrs["parameters"]["frame"] == "average"
+    assert fld.provenance["parameters"]["frame"] == "average"
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     import xarray as xr
 
@@ -51,7 +51,7 @@ def test_field_granular_tiny_grid_no_head_middle_frame(tmp_path):
     assert main(["field", "--medium", "granular", "--grid", "5", "--no-head", "--frame", "middle",
                  "--out", str(nc)]) == 0
     fld = ConnectionField.from_netcdf(str(nc))
-    assert fld.attrs["parameters"]["frame"] == "middle"
+    assert fld.provenance["parameters"]["frame"] == "middle"
     assert np.max(fld.nonlinearity) > 0  # the granular map is not linear
 
 

@@ -31,7 +31,7 @@ def test_netcdf_round_trip(tmp_path):
     for name in ("axis", "connection", "curl", "bracket", "nonlinearity"):
         np.testing.assert_array_equal(getattr(back, name), getattr(field, name))
     assert back.body_length == field.body_length
-    assert back.attrs == field.attrs and back.attrs["parameters"]["frame"] == "average"
+    assert back.provenance == field.provenance and back.provenance["parameters"]["frame"] == "average"
     np.testing.assert_array_equal(back.total_curvature, field.total_curvature)
 
 

@@ -461,12 +461,9 @@ def cmd_simulate(args) -> int:
     result = _run_compliant(args, config, f"simulate ({args.compliance})")
     record = compliance.single_record(result)
     if commands_out is not None:
-        from dataclasses import replace
-
         from .robot import robot_commands
 
-        body, medium = config.swimmer.build()
-        joints = replace(config.joints(body.link_length, medium), G=float(G))
+        joints = result.trajectory.joints.row(0)  # the cable joints the simulation ran with
         robot_commands(joints, config.command(), samples_per_cycle=config.steps_per_cycle).to_csv(str(commands_out))
         record["commands_out"] = str(commands_out)
     if args.json:
@@ -500,7 +497,7 @@ def cmd_sweep(args) -> int:
     if args.json:
         print(to_json({"rows": compliance.json_rows(result), "files": [str(p) for p in paths],
                        "engine": compliance.engine(result), "elapsed_s": result.elapsed_s,
-                       "parameters": compliance.run_parameters(result), "provenance": result.attrs}))
+                       "parameters": compliance.run_parameters(result), "provenance": result.provenance}))
     else:
         print(compliance.markdown(result))
         print(f"sweep: {len(args.G_values)} G value(s), {config.cycles} cycles (first {config.discard} discarded) "

@@ -210,7 +210,8 @@ def simulate(body: Body, medium: Medium, joints: JointModel, command: Gait | lis
                        frame=body.frame, engine=engine_used)
     return Trajectory(t=t, psi=psi, alpha=alpha, alpha_dot=alpha_dot, xi=xi, pose=pose, joint_torques=torques,
                       dissipation=dissipation, engagement=engagement, period=period,
-                      steps_per_cycle=steps_per_cycle, body_length=body.body_length, attrs=attrs)
+                      steps_per_cycle=steps_per_cycle, body_length=body.body_length, provenance=attrs, body=body,
+                      medium=medium, joints=joints, command=tuple(command) if isinstance(command, list) else command)
 
 
 #: Continuation in v0 when Newton stalls: stages of v0 * RATIO**k, k = STAGES .. 0.

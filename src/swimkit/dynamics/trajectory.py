@@ -1,12 +1,43 @@
-"""The result of a forward simulation: time series of command, shape, pose, torques, power."""
+"""The result of a forward simulation: time series of command, shape, pose, torques, power.
+
+A :class:`Trajectory` keeps the objects it was computed with (body, medium, joint model, command)
+and its provenance, saves to netCDF (:meth:`Trajectory.to_netcdf`, dims ``batch``, ``time``,
+``joint``, ``component``, every variable with ``units``) and loads back equal
+(:meth:`Trajectory.from_netcdf`); the objects are stored as JSON records of their constructor
+parameters (:mod:`swimkit.io.objects`).
+"""
 
 from __future__ import annotations
 
+import json
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from ..errors import InputError
 from ..geometry import se2
+
+if TYPE_CHECKING:  # pragma: no cover
+    from ..gaits.base import Gait
+    from ..geometry.body import Body
+    from ..joints.base import JointModel
+    from ..media.base import Medium
+
+#: Value of the ``swimkit_format`` attribute of a trajectory file.
+FILE_FORMAT = "swimkit.Trajectory/1"
+#: Names of the pose and body-velocity components (dimension ``component``).
+COMPONENTS = ("x", "y", "theta")
+_SERIES = {  # name: (dims, units, long_name)
+    "psi": (("batch", "time", "joint"), "rad", "commanded joint angle psi"),
+    "alpha": (("batch", "time", "joint"), "rad", "emergent joint angle alpha"),
+    "alpha_dot": (("batch", "time", "joint"), "rad/s", "emergent joint angular velocity"),
+    "xi": (("batch", "time", "component"), "m/s (x, y); rad/s (theta)", "body velocity in the body frame"),
+    "pose": (("batch", "time", "component"), "m (x, y); rad (theta)",
+             "pose of the body frame in the world frame (the initial body frame)"),
+    "joint_torques": (("batch", "time", "joint"), "N m", "torque delivered by each joint in the +alpha sense"),
+    "dissipation": (("batch", "time"), "W", "power dissipated in the medium"),
+}
 
 
 @dataclass(frozen=True)
@@ -39,8 +70,19 @@ class Trajectory:
         Time steps per period.
     body_length : float
         m.
-    attrs : dict
-        Provenance.
+    provenance : dict
+        Parameters, swimkit version, frame, engine (:func:`swimkit.provenance.provenance`).
+    body : Body or None
+        The swimmer simulated.
+    medium : Medium or None
+    joints : JointModel or None
+        The (possibly batched) joint model, e.g. for the cable engagement or compliant region.
+    command : Gait, tuple of Gait (one per batch row) or None
+    force_terms : tuple
+        Extra force terms of the simulation (empty by default).
+
+    ``None`` objects mean unknown: a trajectory built by hand, or loaded from a file in which an
+    object could only be described (a callable medium or joint law, see :mod:`swimkit.io.objects`).
     """
 
     t: np.ndarray
@@ -55,7 +97,19 @@ class Trajectory:
     period: float
     steps_per_cycle: int
     body_length: float
-    attrs: dict = field(default_factory=dict)
+    provenance: dict = field(default_factory=dict)
+    body: Body | None = None
+    medium: Medium | None = None
+    joints: JointModel | None = None
+    command: Gait | tuple | None = None
+    force_terms: tuple = ()
+
+    @property
+    def frame(self) -> str | None:
+        """The body frame of ``xi`` and ``pose`` (``"average"`` or ``"middle"``), None if unknown."""
+        if self.body is not None:
+            return self.body.frame
+        return self.provenance.get("parameters", {}).get("frame")
 
     @property
     def n_cycles(self) -> int:
@@ -107,3 +161,97 @@ class Trajectory:
     def emergent_amplitude(self) -> np.ndarray:
         """Peak |alpha_i| over the last cycle, rad (B, n_joints)."""
         return np.max(np.abs(self.alpha[:, self.last_cycle()]), axis=1)
+
+    # ---- save and load ---------------------------------------------------------------------
+
+    def to_dataset(self):
+        """An :class:`xarray.Dataset`: dims ``batch``, ``time``, ``joint``, ``component``
+        (x, y, theta); every variable with ``units``; attributes ``frame``, ``period_s``,
+        ``steps_per_cycle``, ``body_length_m``, the provenance (``provenance_json``) and the
+        objects as JSON records (``body_json``, ``medium_json``, ``joints_json``,
+        ``command_json``, ``force_terms_json``; :mod:`swimkit.io.objects`)."""
+        import xarray as xr
+
+        from ..io.objects import to_json
+
+        nb, n, nj = self.alpha.shape
+        coords = {"time": ("time", self.t, {"units": "s", "long_name": "time"}),
+                  "batch": ("batch", np.arange(nb), {"units": "1", "long_name": "batch row"}),
+                  "joint": ("joint", np.arange(1, nj + 1), {"units": "1", "long_name": "joint number (1: head)"}),
+                  "component": ("component", list(COMPONENTS), {"units": "1", "long_name": "pose component"})}
+        data = {name: (dims, getattr(self, name), {"units": units, "long_name": long})
+                for name, (dims, units, long) in _SERIES.items()}
+        if self.engagement is not None:
+            data["engagement"] = (("batch", "time", "joint"), self.engagement,
+                                  {"units": "1", "long_name": "cable engagement: +1 lower-bound (right) cable "
+                                   "taut, -1 upper (left), 0 slack, 2 both"})
+        frame = self.frame
+        attrs = {"swimkit_format": FILE_FORMAT,
+                 "frame": "unknown" if frame is None else frame,
+                 "period_s": float(self.period), "steps_per_cycle": int(self.steps_per_cycle),
+                 "body_length_m": float(self.body_length),
+                 "conventions": "SI; xi = A(alpha) alpha_dot in the body frame; pose g(t) of the body frame in "
+                                "the initial body frame; joint i between link i and i+1, link 1 the head",
+                 "provenance_json": json.dumps(self.provenance),
+                 "body_json": to_json(self.body), "medium_json": to_json(self.medium),
+                 "joints_json": to_json(self.joints),
+                 "command_json": to_json(self.command),
+                 "force_terms_json": to_json(tuple(self.force_terms))}
+        ds = xr.Dataset(data, coords=coords, attrs=attrs)
+        for name in ds.data_vars:
+            ds[name].encoding["_FillValue"] = None
+        return ds
+
+    @classmethod
+    def from_dataset(cls, ds) -> "Trajectory":
+        """The trajectory of a :meth:`to_dataset` dataset (objects rebuilt from their records;
+        one that was stored as a description only loads as None with a warning)."""
+        from ..io.objects import from_json
+
+        if ds.attrs.get("swimkit_format") != FILE_FORMAT:
+            raise InputError(f"not a swimkit trajectory (attribute swimkit_format is "
+                             f"{ds.attrs.get('swimkit_format')!r}, expected {FILE_FORMAT!r})")
+        arrays = {name: np.asarray(ds[name].values) for name in _SERIES}
+        command = from_json(ds.attrs["command_json"])
+        force_terms = from_json(ds.attrs.get("force_terms_json", "[]"))
+        return cls(t=np.asarray(ds["time"].values), **arrays,
+                   engagement=np.asarray(ds["engagement"].values) if "engagement" in ds else None,
+                   period=float(ds.attrs["period_s"]), steps_per_cycle=int(ds.attrs["steps_per_cycle"]),
+                   body_length=float(ds.attrs["body_length_m"]),
+                   provenance=json.loads(ds.attrs.get("provenance_json", "{}")),
+                   body=from_json(ds.attrs["body_json"]), medium=from_json(ds.attrs["medium_json"]),
+                   joints=from_json(ds.attrs["joints_json"]), command=command,
+                   force_terms=tuple(force_terms) if isinstance(force_terms, tuple) else ())
+
+    def to_netcdf(self, path) -> None:
+        """Write :meth:`to_dataset` as netCDF-4 (h5netcdf engine). The same trajectory gives the
+        same bytes (no time stamps in the file)."""
+        self.to_dataset().to_netcdf(path, engine="h5netcdf")
+
+    @classmethod
+    def from_netcdf(cls, path) -> "Trajectory":
+        """Read a trajectory written by :meth:`to_netcdf`."""
+        return cls.from_dataset(_open(path))
+
+    # ---- plots -------------------------------------------------------------------------------
+
+    def plot(self, ax=None, row: int = 0, kind: str = "shape", **kwargs) -> list:
+        """Draw batch row ``row``: ``kind="shape"``, the emergent loop alpha_1 vs alpha_2 over the
+        last cycle over the command (deg); ``kind="path"``, the world path of the body-frame origin
+        (BL). A new figure (:class:`matplotlib.figure.Figure`, no pyplot) when ``ax`` is None.
+        Returns the artists (see :mod:`swimkit.plotting.trajectory`)."""
+        from ..plotting.trajectory import plot_path, plot_shape_loop
+
+        kinds: dict[str, Any] = {"shape": plot_shape_loop, "path": plot_path}
+        if kind not in kinds:
+            raise InputError(f"kind must be one of {sorted(kinds)}, got {kind!r}")
+        return kinds[kind](self, ax=ax, row=row, **kwargs)
+
+
+def _open(path, group: str | None = None):
+    """Load a netCDF dataset (or one of its groups) into memory and close the file."""
+    import xarray as xr
+
+    with xr.open_dataset(path, engine="h5netcdf", group=group, decode_times=False,
+                         decode_timedelta=False) as ds:
+        return ds.load()

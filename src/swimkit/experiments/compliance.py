@@ -9,11 +9,15 @@ For each G (one batched forward simulation, :func:`swimkit.dynamics.forward.simu
   covering all loops, bicubic splines), the total curvature, and the line integral of the exact
   body velocity over the last cycle (``int xi dt``).
 
-This is the logic behind Figs. G, shape and Velo and ``swimkit sweep``.
+This is the logic behind Figs. G, shape and Velo and ``swimkit sweep``. A result saves to one
+netCDF file (:meth:`CompliantRunResult.to_netcdf`: the table at the root, the trajectory and the
+connection field in groups, the config as a JSON record) and loads back equal
+(:func:`load` / :meth:`CompliantRunResult.from_netcdf`; the wall time is not stored).
 """
 
 from __future__ import annotations
 
+import json
 import math
 import time
 from dataclasses import dataclass, field
@@ -24,6 +28,7 @@ from ..dynamics.forward import simulate
 from ..dynamics.trajectory import Trajectory
 from ..errors import InputError
 from ..gaits import CircleGait, SampledGait
+from ..io.objects import from_json, register, to_json
 from ..joints import CableJoints, JointModel, LinearSpring, RigidJoints
 from ..joints.base import torque_scale
 from ..mechanics.displacement import area_integral
@@ -36,6 +41,9 @@ COMPLIANCE = ("rigid", "spring", "cable")
 
 #: The paper's G values (section 7 of physics.md).
 PAPER_G = (0.0, 0.25, 0.5, 0.75, 1.0, 1.25)
+
+#: Value of the ``swimkit_format`` attribute of a compliance study file.
+FILE_FORMAT = "swimkit.CompliantRunResult/1"
 
 
 @dataclass(frozen=True)
@@ -129,6 +137,9 @@ class CompliantRunConfig:
                                        joint_limit=limit)
 
 
+register(CompliantRunConfig)  # stored as a JSON record in result files
+
+
 @dataclass(frozen=True)
 class CompliantRunResult:
     """Outcome of :func:`run` (SI inside; BL and degrees in the summary).
@@ -149,7 +160,12 @@ class CompliantRunResult:
     field : ConnectionField
         The connection field used for the height-function predictions.
     elapsed_s : float
-    attrs : dict
+        Wall time of :func:`run`, s (NaN for a result loaded from a file: files hold no timings).
+    provenance : dict
+        Config, body, medium, joints and frame, swimkit version (no time stamp).
+
+    The joint model, body, medium and command of the run are ``trajectory.joints``,
+    ``trajectory.body``, ``trajectory.medium`` and ``trajectory.command``.
     """
 
     config: CompliantRunConfig
@@ -163,7 +179,63 @@ class CompliantRunResult:
     velocity_prediction: np.ndarray
     field: ConnectionField
     elapsed_s: float
-    attrs: dict
+    provenance: dict
+
+    @property
+    def joints(self) -> JointModel | None:
+        """The joint model the study ran with (``trajectory.joints``)."""
+        return self.trajectory.joints
+
+    def to_netcdf(self, path, group: str | None = None) -> None:
+        """Write the whole result to one netCDF-4 file: the table of :func:`to_dataset` at the root
+        (with the config as a JSON record), the trajectory in group ``trajectory``
+        (:meth:`Trajectory.to_dataset`) and the connection field in group ``field``. The same
+        result gives the same bytes. With ``group``, the result goes into that group of an
+        existing file (e.g. inside another study's file)."""
+        base = "" if group is None else group.rstrip("/") + "/"
+        to_dataset(self).to_netcdf(path, mode="w" if group is None else "a", group=group, engine="h5netcdf")
+        self.trajectory.to_dataset().to_netcdf(path, mode="a", group=base + "trajectory", engine="h5netcdf")
+        self.field.to_dataset().to_netcdf(path, mode="a", group=base + "field", engine="h5netcdf")
+
+    @classmethod
+    def from_netcdf(cls, path, group: str | None = None) -> "CompliantRunResult":
+        """Read a result written by :meth:`to_netcdf` (or by :func:`write_table` / ``swimkit
+        sweep``); ``elapsed_s`` is NaN."""
+        from ..dynamics.trajectory import _open
+
+        base = "" if group is None else group.rstrip("/") + "/"
+        ds = _open(path, group)
+        if ds.attrs.get("swimkit_format") != FILE_FORMAT:
+            raise InputError(f"{path}: not a swimkit compliance study (attribute swimkit_format is "
+                             f"{ds.attrs.get('swimkit_format')!r}, expected {FILE_FORMAT!r})")
+        config = from_json(ds.attrs["config_json"])
+        traj = Trajectory.from_dataset(_open(path, base + "trajectory"))
+        fld = ConnectionField.from_dataset(_open(path, base + "field"))
+        return cls(config=config, G=ds["G"].values, trajectory=traj,
+                   displacement_mean=ds["displacement_per_cycle"].values,
+                   displacement_std=ds["displacement_per_cycle_std"].values, rotation=ds["rotation_per_cycle"].values,
+                   curl_prediction=ds["height_function_prediction"].values,
+                   total_curvature_prediction=ds["total_curvature_prediction"].values,
+                   velocity_prediction=ds["velocity_line_integral_prediction"].values, field=fld,
+                   elapsed_s=math.nan, provenance=json.loads(ds.attrs["provenance_json"]))
+
+    def plot(self, kind: str = "displacement", ax=None, **kwargs) -> list:
+        """Draw one of the study's figures with :mod:`swimkit.plotting.compliance`:
+        ``"displacement"`` (Fig. Velo, displacement per cycle against G; ``ax`` one Axes),
+        ``"loops"`` (Fig. shape; ``ax`` a sequence of Axes, one per G in ``G_values``) or
+        ``"traces"`` (Fig. G, the compliant region from ``trajectory.joints``; ``ax`` a
+        (n_joints, len(G_values)) grid). New pyplot-free figures when ``ax`` is None; returns the
+        artists."""
+        from ..plotting import compliance as plots
+
+        if kind == "displacement":
+            return plots.plot_displacement_vs_G(self, ax=ax, **kwargs)
+        if kind == "loops":
+            return plots.plot_emergent_loops(self, axes=ax, **kwargs)
+        if kind == "traces":
+            kwargs.setdefault("joints_model", plots.cable_model(self))
+            return plots.plot_joint_traces(self, axes=ax, **kwargs)
+        raise InputError(f"kind must be one of ['displacement', 'loops', 'traces'], got {kind!r}")
 
     def rows(self) -> list[dict]:
         """One dict per G value, in BL and degrees (the table of ``swimkit sweep``)."""
@@ -219,17 +291,23 @@ def run(config: CompliantRunConfig, progress=None) -> CompliantRunResult:
         xi = traj.xi[i, sl]
         vel_p[i] = float(np.sum(0.5 * (xi[1:, 0] + xi[:-1, 0])) * (config.period / k)) / body.body_length
     G = np.asarray(config.G_values, float) if config.compliance == "cable" else np.full(nb, np.nan)
-    attrs = provenance(config=config, body=body, medium=medium, joints=joints, frame=body.frame)
+    record = provenance(config=config, body=body, medium=medium, joints=joints, frame=body.frame)
     return CompliantRunResult(config=config, G=G, trajectory=traj, displacement_mean=mean, displacement_std=std,
                               rotation=rot, curl_prediction=curl_p, total_curvature_prediction=tot_p,
                               velocity_prediction=vel_p, field=fld, elapsed_s=time.perf_counter() - start,
-                              attrs=attrs)
+                              provenance=record)
+
+
+
+def load(path) -> CompliantRunResult:
+    """The :class:`CompliantRunResult` of a file written by :meth:`CompliantRunResult.to_netcdf`,
+    :func:`write_table` or ``swimkit sweep`` (``sweep.nc``)."""
+    return CompliantRunResult.from_netcdf(path)
 
 
 def to_dataset(result: CompliantRunResult):
-    """The sweep table as an :class:`xarray.Dataset` with units and provenance."""
-    import json
-
+    """The sweep table as an :class:`xarray.Dataset` with units, provenance and the config (a JSON
+    record, :mod:`swimkit.io.objects`)."""
     import xarray as xr
 
     rows = result.rows()
@@ -246,18 +324,21 @@ def to_dataset(result: CompliantRunResult):
     }
     ds = xr.Dataset(data, coords={"G": ("G", g, {"units": "1", "long_name": "generalized compliance"}),
                                   "joint": ("joint", np.arange(1, amp.shape[1] + 1))})
-    ds.attrs["provenance_json"] = json.dumps(result.attrs, default=str)
+    ds.attrs["swimkit_format"] = FILE_FORMAT
+    ds.attrs["provenance_json"] = json.dumps(result.provenance, default=str)
     ds.attrs["frame"] = result.config.swimmer.frame
+    ds.attrs["config_json"] = to_json(result.config)
     return ds
 
 
 def write_table(result: CompliantRunResult, csv_path, nc_path=None) -> None:
-    """Write the sweep table as CSV (and netCDF if ``nc_path``)."""
+    """Write the sweep table as CSV (and, if ``nc_path``, the whole result as netCDF:
+    :meth:`CompliantRunResult.to_netcdf`, the table at the file's root)."""
     import csv
 
     rows = result.rows()
     with open(csv_path, "w", newline="") as fh:
-        fh.write(f"# swimkit {result.attrs['swimkit_version']} compliance sweep; frame {result.config.swimmer.frame}; "
+        fh.write(f"# swimkit {result.provenance['swimkit_version']} compliance sweep; frame {result.config.swimmer.frame}; "
                  "displacements in BL per cycle\n")
         w = csv.writer(fh)
         keys = [k for k in rows[0] if k != "emergent_amplitude_deg"]
@@ -265,7 +346,7 @@ def write_table(result: CompliantRunResult, csv_path, nc_path=None) -> None:
         for r in rows:
             w.writerow([f"{r[k]:.6g}" for k in keys] + [f"{a:.4g}" for a in r["emergent_amplitude_deg"]])
     if nc_path is not None:
-        to_dataset(result).to_netcdf(nc_path, engine="h5netcdf")
+        result.to_netcdf(nc_path)
 
 
 def markdown(result: CompliantRunResult) -> str:
@@ -294,15 +375,18 @@ def _finite_or_none(x: float) -> float | None:
 
 def engine(result: CompliantRunResult) -> str:
     """The engine the forward simulation ran on (``numba`` or ``numpy ...``)."""
-    return str(result.trajectory.attrs.get("parameters", {}).get("engine", "unknown"))
+    return str(result.trajectory.provenance.get("parameters", {}).get("engine", "unknown"))
 
 
 def run_parameters(result: CompliantRunResult) -> dict:
-    """Every parameter of a run, SI, with the resolved joint model (defaults filled in)."""
+    """Every parameter of a run, SI, with the resolved joint model (defaults filled in): the one
+    the trajectory ran with (rebuilt from the config only if the trajectory does not know it)."""
     cfg = result.config
     sw = cfg.swimmer
-    body, medium = sw.build()
-    joints = cfg.joints(body.link_length, medium)
+    joints = result.trajectory.joints
+    if joints is None:
+        body, medium = sw.build()
+        joints = cfg.joints(body.link_length, medium)
     out = {
         **sw.parameters(),
         "gait": "circle",
@@ -354,7 +438,7 @@ def single_record(result: CompliantRunResult, row: int = 0) -> dict:
         "engine": engine(result),
         "elapsed_s": result.elapsed_s,
         "parameters": run_parameters(result),
-        "provenance": result.attrs,
+        "provenance": result.provenance,
     }
 
 

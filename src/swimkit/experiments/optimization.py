@@ -7,19 +7,26 @@ across G.
    (:func:`swimkit.optimize.commands.synthesize_commands`, all G in one batched learning loop),
    verified by forward simulation: displacement per cycle and RMS shape error.
 3. The circular command at the same G values (:mod:`swimkit.experiments.compliance`).
+
+A result saves to one netCDF file (:meth:`OptimizationStudyResult.to_netcdf`) and loads back
+equal (:func:`load`); wall times are not stored (NaN on load).
 """
 
 from __future__ import annotations
 
+import json
 import math
 import time
 from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..errors import InputError
+from ..io.objects import decode_value, encode_value, from_json, register, to_json
+from ..joints import CableJoints
 from ..optimize.commands import (EndToEndResult, SynthesisResult, SynthesisSettings, cable_joints_for_target,
                                  optimize_command_end_to_end, synthesize_commands)
-from ..optimize.emergent import EmergentOptimum, EmergentProblem, optimize_emergent_gait
+from ..optimize.emergent import EmergentOptimum, EmergentProblem, GaitScore, optimize_emergent_gait
 from ..provenance import provenance
 from ..validation import check_nonnegative
 from . import compliance
@@ -66,6 +73,13 @@ class OptimizationStudyConfig:
             check_nonnegative("G", g)
 
 
+for _cls in (EmergentProblem, SynthesisSettings, GaitScore, OptimizationStudyConfig):
+    register(_cls)  # stored as JSON records in result files
+
+#: Value of the ``swimkit_format`` attribute of an optimisation study file.
+FILE_FORMAT = "swimkit.OptimizationStudyResult/1"
+
+
 @dataclass(frozen=True)
 class OptimizationStudyResult:
     """Outcome of :func:`run`.
@@ -83,7 +97,10 @@ class OptimizationStudyResult:
     circle : compliance.CompliantRunResult
         The circular command at the same G values.
     elapsed_s : float
-    attrs : dict
+    provenance : dict
+        Config, body, medium and frame, swimkit version (no time stamp).
+    joints : CableJoints or None
+        The (batched over G) cable joints the commands were learned through.
     """
 
     config: OptimizationStudyConfig
@@ -93,12 +110,44 @@ class OptimizationStudyResult:
     polished: EndToEndResult | None
     circle: compliance.CompliantRunResult
     elapsed_s: float
-    attrs: dict
+    provenance: dict
+    joints: CableJoints | None = None
 
     @property
     def final(self):
         """The optimised commands reported as the result: polished where polished, else learned."""
         return self.polished if self.polished is not None else self.synthesis
+
+    def to_netcdf(self, path) -> None:
+        """Write the whole study to one netCDF-4 file: per-G arrays of the learned (``synthesis_*``)
+        and polished (``polished_*``) commands at the root with units, the commands, optimum,
+        config and joints as JSON records, the optimum's connection field in group
+        ``optimum_field`` and the circular-command study in group ``circle``
+        (:meth:`~swimkit.experiments.compliance.CompliantRunResult.to_netcdf`). No timings."""
+        _to_dataset(self).to_netcdf(path, engine="h5netcdf")
+        self.optimum.field.to_dataset().to_netcdf(path, mode="a", group="optimum_field", engine="h5netcdf")
+        self.circle.to_netcdf(path, group="circle")
+
+    @classmethod
+    def from_netcdf(cls, path) -> "OptimizationStudyResult":
+        """Read a study written by :meth:`to_netcdf`; every ``elapsed_s`` is NaN."""
+        return _from_netcdf(path)
+
+    def plot(self, kind: str = "displacement", ax=None, **kwargs) -> list:
+        """Draw with :mod:`swimkit.plotting.optimization`: ``"displacement"`` (against G, circular
+        and optimised commands; ``ax`` one Axes), ``"loops"`` (realised loops over the optimum;
+        ``ax`` a sequence of Axes) or ``"execution"`` (command, optimum and realised gait at one
+        ``G``, with joint traces; ``ax`` three Axes). New pyplot-free figures when ``ax`` is None;
+        returns the artists."""
+        from ..plotting import optimization as plots
+
+        if kind == "displacement":
+            return plots.plot_displacement_vs_G(self, ax=ax, **kwargs)
+        if kind == "loops":
+            return plots.plot_realised_loops(self, axes=ax, **kwargs)
+        if kind == "execution":
+            return plots.plot_execution(self, axes=ax, **kwargs)
+        raise InputError(f"kind must be one of ['displacement', 'loops', 'execution'], got {kind!r}")
 
     def rows(self) -> list[dict]:
         """Per G: displacement of the circular and of the optimised command (BL), shape error."""
@@ -139,10 +188,87 @@ def run(config: OptimizationStudyConfig) -> OptimizationStudyResult:
     circle = compliance.run(compliance.CompliantRunConfig(
         swimmer=config.swimmer, G_values=tuple(config.G_values), amplitude_deg=config.circle_amplitude_deg,
         period=config.problem.period, grid_points=21, joint_limit_deg=math.degrees(config.problem.joint_limit)))
-    attrs = provenance(config=config, body=body, medium=medium, frame=body.frame)
+    record = provenance(config=config, body=body, medium=medium, frame=body.frame)
     return OptimizationStudyResult(config=config, G=G, optimum=optimum, synthesis=synth, polished=polished,
-                                   circle=circle,
-                                   elapsed_s=time.perf_counter() - t0, attrs=attrs)
+                                   circle=circle, elapsed_s=time.perf_counter() - t0, provenance=record,
+                                   joints=joints)
+
+
+def load(path) -> OptimizationStudyResult:
+    """The :class:`OptimizationStudyResult` of a file written by :meth:`OptimizationStudyResult.to_netcdf`."""
+    return OptimizationStudyResult.from_netcdf(path)
+
+
+_COMMAND_ARRAYS = {  # field: (dims, units)
+    "synthesis": {"displacement_mean": (("G",), "BL"), "displacement_std": (("G",), "BL"),
+                  "rotation": (("G",), "rad"), "rms_error_deg": (("G",), "degree"),
+                  "history_deg": (("iteration", "G"), "degree"), "realised": (("G", "sample", "joint"), "rad")},
+    "polished": {"displacement_mean": (("G",), "BL"), "max_abs_alpha_deg": (("G",), "degree"),
+                 "rotation": (("G",), "rad"), "rms_error_deg": (("G",), "degree"),
+                 "realised": (("G", "polished_sample", "joint"), "rad")},
+}
+
+
+def _to_dataset(result: OptimizationStudyResult):
+    import xarray as xr
+
+    data = {}
+    for part, arrays in _COMMAND_ARRAYS.items():
+        res = getattr(result, part)
+        if res is None:
+            continue
+        for name, (dims, units) in arrays.items():
+            data[f"{part}_{name}"] = (dims, getattr(res, name), {"units": units})
+    o = result.optimum
+    data["optimum_max_abs_alpha"] = (("joint",), o.max_abs_alpha, {"units": "rad"})
+    coords = {"G": ("G", result.G, {"units": "1", "long_name": "generalized compliance"}),
+              "sample_t": ("sample", result.synthesis.t, {"units": "s", "long_name": "time within the cycle"}),
+              "joint": ("joint", np.arange(1, o.max_abs_alpha.size + 1), {"units": "1"})}
+    optimum = {"gait": o.gait, "score": o.score, "stage1_score": o.stage1_score, "start_scores": list(o.start_scores),
+               "circle": o.circle, "square": o.square, "provenance": o.provenance}
+    attrs = {"swimkit_format": FILE_FORMAT, "frame": result.config.swimmer.frame,
+             "config_json": to_json(result.config), "provenance_json": json.dumps(result.provenance),
+             "joints_json": to_json(result.joints), "optimum_json": json.dumps(encode_value(optimum)),
+             "synthesis_method": result.synthesis.method,
+             "synthesis_commands_json": to_json(tuple(result.synthesis.commands))}
+    if result.polished is not None:
+        attrs["polished_commands_json"] = to_json(tuple(result.polished.commands))
+        attrs["polished_evaluations"] = int(result.polished.evaluations)
+    ds = xr.Dataset(data, coords=coords, attrs=attrs)
+    for name in ds.data_vars:
+        ds[name].encoding["_FillValue"] = None
+    return ds
+
+
+def _from_netcdf(path) -> OptimizationStudyResult:
+    from ..dynamics.trajectory import _open
+    from ..mechanics.fields import ConnectionField
+
+    ds = _open(path)
+    if ds.attrs.get("swimkit_format") != FILE_FORMAT:
+        raise InputError(f"{path}: not a swimkit optimisation study (attribute swimkit_format is "
+                         f"{ds.attrs.get('swimkit_format')!r}, expected {FILE_FORMAT!r})")
+    o = decode_value(json.loads(ds.attrs["optimum_json"]))
+    optimum = EmergentOptimum(gait=o["gait"], score=o["score"], stage1_score=o["stage1_score"],
+                              start_scores=o["start_scores"], circle=o["circle"], square=o["square"],
+                              max_abs_alpha=ds["optimum_max_abs_alpha"].values,
+                              field=ConnectionField.from_dataset(_open(path, "optimum_field")), elapsed_s=math.nan,
+                              provenance=o["provenance"])
+
+    def arrays(part: str) -> dict:
+        return {name: ds[f"{part}_{name}"].values for name in _COMMAND_ARRAYS[part]}
+
+    synthesis = SynthesisResult(commands=list(from_json(ds.attrs["synthesis_commands_json"])), **arrays("synthesis"),
+                                t=ds["sample_t"].values, method=str(ds.attrs["synthesis_method"]), elapsed_s=math.nan)
+    polished = None
+    if "polished_commands_json" in ds.attrs:
+        polished = EndToEndResult(commands=list(from_json(ds.attrs["polished_commands_json"])), **arrays("polished"),
+                                  evaluations=int(ds.attrs["polished_evaluations"]), elapsed_s=math.nan)
+    return OptimizationStudyResult(config=from_json(ds.attrs["config_json"]), G=ds["G"].values, optimum=optimum,
+                                   synthesis=synthesis, polished=polished,
+                                   circle=compliance.CompliantRunResult.from_netcdf(path, group="circle"),
+                                   elapsed_s=math.nan, provenance=json.loads(ds.attrs["provenance_json"]),
+                                   joints=from_json(ds.attrs["joints_json"]))
 
 
 def _polish(body, medium, joints, synth: SynthesisResult, optimum: EmergentOptimum,
@@ -208,7 +334,7 @@ def write_table(result: OptimizationStudyResult, csv_path) -> None:
 
     rows = result.rows()
     with open(csv_path, "w", newline="") as fh:
-        fh.write(f"# swimkit {result.attrs['swimkit_version']} optimisation study; frame "
+        fh.write(f"# swimkit {result.provenance['swimkit_version']} optimisation study; frame "
                  f"{result.config.swimmer.frame}; rigid optimum {result.optimum.score.exact_bl:.6g} BL/cycle\n")
         w = csv.writer(fh)
         w.writerow(list(rows[0]))
@@ -217,18 +343,23 @@ def write_table(result: OptimizationStudyResult, csv_path) -> None:
 
 
 def write_commands(result: OptimizationStudyResult, out_dir) -> list:
-    """Per G: the optimised command (Fourier coefficients, deg) and the robot's cable commands (CSV)."""
+    """Per G: the optimised command (Fourier coefficients, deg) and the robot's cable commands (CSV),
+    through the cable joints the study ran with (``result.joints``)."""
     from pathlib import Path
 
-    from ..joints import CableJoints
     from ..robot import robot_commands
 
     out_dir = Path(out_dir)
-    body, medium = result.config.swimmer.build()
+    if result.joints is None:
+        body, medium = result.config.swimmer.build()
+        model = cable_joints_for_target(result.optimum.gait, result.G, medium, body.link_length,
+                                        joint_limit=result.config.problem.joint_limit)
+    else:
+        model = result.joints
     paths = []
     for i, g in enumerate(result.G):
         cmd = result.final.commands[i]
-        joints = CableJoints.for_command(result.optimum.gait, float(g), medium, body.link_length)
+        joints = model.row(i)
         path = out_dir / f"command_G{g:g}.csv"
         robot_commands(joints, cmd).to_csv(str(path))
         paths.append(path)

@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import InputError
-from ..joints import LinearSpring, RigidJoints
+from ..joints import JointModel, LinearSpring, RigidJoints
 from ..joints.base import torque_scale
 from ..optimize.commands import (EndToEndResult, SynthesisResult, SynthesisSettings, cable_joints_for_target,
                                  optimize_command_end_to_end, synthesize_commands)
@@ -52,14 +52,19 @@ class OptimizeConfig:
 
 @dataclass(frozen=True)
 class OptimizeResult:
-    """Optimum, synthesised command, its verification, and (optionally) the end-to-end route."""
+    """Optimum, synthesised command, its verification, and (optionally) the end-to-end route.
+
+    ``provenance``: config, body, medium, joints, frame, swimkit version (no time stamp);
+    ``joints``: the joint model the command was synthesised for.
+    """
 
     config: OptimizeConfig
     optimum: EmergentOptimum
     synthesis: SynthesisResult
     end_to_end: EndToEndResult | None
     elapsed_s: float
-    attrs: dict
+    provenance: dict
+    joints: JointModel | None = None
 
     def to_dict(self) -> dict:
         """The ``--json`` object (keys documented in the README)."""
@@ -87,7 +92,7 @@ class OptimizeResult:
             out["end_to_end_displacement_per_cycle_bl"] = float(self.end_to_end.displacement_mean[0])
             out["end_to_end_max_abs_alpha_deg"] = float(self.end_to_end.max_abs_alpha_deg[0])
             out["end_to_end_shape_rms_error_deg"] = float(self.end_to_end.rms_error_deg[0])
-        out["provenance"] = self.attrs
+        out["provenance"] = self.provenance
         return out
 
 
@@ -119,8 +124,8 @@ def run(config: OptimizeConfig) -> OptimizeResult:
             raise InputError("--end-to-end needs compliant joints (--compliance spring or cable)")
         e2e = optimize_command_end_to_end(body, medium, joints, synth.commands, order=2, joint_limit=limit,
                                           steps_per_cycle=config.synthesis.steps_per_cycle, target=optimum.gait)
-    attrs = provenance(config=config, body=body, medium=medium, joints=joints, frame=body.frame)
-    return OptimizeResult(config, optimum, synth, e2e, time.perf_counter() - t0, attrs)
+    record = provenance(config=config, body=body, medium=medium, joints=joints, frame=body.frame)
+    return OptimizeResult(config, optimum, synth, e2e, time.perf_counter() - t0, record, joints)
 
 
 def _with_limit(problem: EmergentProblem, limit: float) -> EmergentProblem:
@@ -142,7 +147,7 @@ def write_outputs(result: OptimizeResult, out_dir) -> list:
     t = np.arange(n + 1) * cmd.period / n
     path = out_dir / "command.csv"
     with open(path, "w", newline="") as fh:
-        fh.write(f"# swimkit {result.attrs['swimkit_version']} optimised command ({result.synthesis.method}); "
+        fh.write(f"# swimkit {result.provenance['swimkit_version']} optimised command ({result.synthesis.method}); "
                  "angles in deg\n")
         w = csv.writer(fh)
         w.writerow(["t_s", "psi1_deg", "psi2_deg", "alpha1_target_deg", "alpha2_target_deg"])
@@ -152,9 +157,11 @@ def write_outputs(result: OptimizeResult, out_dir) -> list:
             w.writerow([f"{t[k]:.6g}"] + [f"{v:.6g}" for v in (*psi[k], *target[k])])
     paths = [path]
     if result.config.compliance == "cable":
-        body, medium = result.config.swimmer.build()
-        joints = cable_joints_for_target(result.optimum.gait, result.config.G, medium, body.link_length,
-                                         slack_ratio=result.config.slack_ratio)
+        joints = result.joints
+        if joints is None:
+            body, medium = result.config.swimmer.build()
+            joints = cable_joints_for_target(result.optimum.gait, result.config.G, medium, body.link_length,
+                                             slack_ratio=result.config.slack_ratio)
         cable_path = out_dir / "cable_commands.csv"
         robot_commands(joints, cmd, samples_per_cycle=n).to_csv(str(cable_path))
         paths.append(cable_path)

@@ -10,6 +10,7 @@ from dataclasses import dataclass, replace
 
 from ..errors import InputError
 from ..geometry.body import Body
+from ..io.objects import register
 from ..media import ViscousMedium, preset
 from ..media.base import Medium
 from ..validation import check_int, check_positive
@@ -111,3 +112,6 @@ class SwimmerConfig:
         med = self.build_medium()
         return (f"{getattr(med, 'name', self.medium)}; 3 x {self.link_length:g} m links"
                 f"{', T head' if self.head else ', no head'}; frame {self.frame}; BL = {body.body_length:g} m")
+
+
+register(SwimmerConfig)  # stored as a JSON record in result files

@@ -63,8 +63,8 @@ class ConnectionField:
         Relative distance of the true map from linear (0 for viscous media).
     body_length : float
         m.
-    attrs : dict
-        Provenance.
+    provenance : dict
+        Parameters (body, medium, grid, frame), swimkit version (no time stamp).
     """
 
     axis: np.ndarray
@@ -73,7 +73,7 @@ class ConnectionField:
     bracket: np.ndarray
     nonlinearity: np.ndarray
     body_length: float
-    attrs: dict = field(default_factory=dict)
+    provenance: dict = field(default_factory=dict)
 
     @property
     def total_curvature(self) -> np.ndarray:
@@ -109,8 +109,9 @@ class ConnectionField:
             "nonlinearity": (("alpha1", "alpha2"), self.nonlinearity,
                              {"units": "1", "long_name": "relative distance of xi(alpha_dot) from linear"}),
         }
-        attrs = {"body_length_m": bl, "conventions": "xi = A(alpha) alpha_dot; curl = dA2/dalpha1 - dA1/dalpha2",
-                 "provenance_json": json.dumps(self.attrs)}
+        attrs = {"body_length_m": bl, "frame": str(self.provenance.get("parameters", {}).get("frame", "unknown")),
+                 "conventions": "xi = A(alpha) alpha_dot; curl = dA2/dalpha1 - dA1/dalpha2",
+                 "provenance_json": json.dumps(self.provenance)}
         return xr.Dataset(data, coords=coords, attrs=attrs)
 
     def to_netcdf(self, path: str) -> None:
@@ -120,16 +121,33 @@ class ConnectionField:
     @classmethod
     def from_netcdf(cls, path: str) -> "ConnectionField":
         """Read a field written by :meth:`to_netcdf`."""
-        import json
-
         import xarray as xr
 
         with xr.open_dataset(path, engine="h5netcdf") as ds:
-            ds = ds.load()
+            return cls.from_dataset(ds.load())
+
+    @classmethod
+    def from_dataset(cls, ds) -> "ConnectionField":
+        """The field of a :meth:`to_dataset` dataset."""
+        import json
+
         return cls(axis=ds["alpha1"].values, connection=ds["connection"].values, curl=ds["curl"].values,
                    bracket=ds["bracket"].values, nonlinearity=ds["nonlinearity"].values,
                    body_length=float(ds.attrs["body_length_m"]),
-                   attrs=json.loads(ds.attrs.get("provenance_json", "{}")))
+                   provenance=json.loads(ds.attrs.get("provenance_json", "{}")))
+
+    def plot(self, kind: str = "height", ax=None, **kwargs):
+        """Draw the field: ``kind="height"`` (the forward height function, BL/rad^2 x100;
+        :func:`swimkit.plotting.fields.plot_height`), ``"total_curvature"``, or one row of the
+        connection, ``"x"``, ``"y"``, ``"theta"`` (:func:`~swimkit.plotting.fields.plot_connection`).
+        A new pyplot-free figure when ``ax`` is None; returns the artists (a list)."""
+        from ..plotting.fields import plot_connection, plot_height
+
+        if kind in ("height", "total_curvature"):
+            return plot_height(self, ax=ax, quantity="curl" if kind == "height" else kind, **kwargs)
+        if kind in ROWS:
+            return [plot_connection(self, kind, ax=ax, **kwargs)]
+        raise InputError(f"kind must be one of {['height', 'total_curvature', *ROWS]}, got {kind!r}")
 
     def interpolator(self, quantity: str = "curl"):
         """``alpha (..., 2) -> values (..., 3)`` by bicubic splines of ``curl``, ``total_curvature``
@@ -162,6 +180,6 @@ def compute_field(body: Body, medium: Medium, grid: ShapeGrid, **connection_kwar
     h = grid.axis[1] - grid.axis[0]
     dA2_d1 = np.gradient(A[..., :, 1], h, axis=0, edge_order=2)
     dA1_d2 = np.gradient(A[..., :, 0], h, axis=1, edge_order=2)
-    attrs = provenance(body=body, medium=medium, grid=grid, frame=body.frame, **connection_kwargs)
+    record = provenance(body=body, medium=medium, grid=grid, frame=body.frame, **connection_kwargs)
     return ConnectionField(axis=grid.axis, connection=A, curl=dA2_d1 - dA1_d2, bracket=lie_bracket(A),
-                           nonlinearity=conn.nonlinearity, body_length=body.body_length, attrs=attrs)
+                           nonlinearity=conn.nonlinearity, body_length=body.body_length, provenance=record)

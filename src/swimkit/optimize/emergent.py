@@ -118,7 +118,7 @@ class EmergentOptimum:
         Peak |alpha_i| of the optimum, rad.
     field : ConnectionField
     elapsed_s : float
-    attrs : dict
+    provenance : dict
     """
 
     gait: FourierGait
@@ -130,7 +130,7 @@ class EmergentOptimum:
     max_abs_alpha: np.ndarray
     field: ConnectionField
     elapsed_s: float
-    attrs: dict = field(default_factory=dict)
+    provenance: dict = field(default_factory=dict)
 
 
 class _SplineConnection:
@@ -353,4 +353,4 @@ def optimize_emergent_gait(body: Body, medium: Medium, problem: EmergentProblem 
     attrs = provenance(body=body, medium=medium, problem=problem, frame=body.frame)
     return EmergentOptimum(gait=gait, score=final, stage1_score=stage1, start_scores=start_scores, circle=circ,
                            square=square, max_abs_alpha=gait.max_abs_angle(), field=fld,
-                           elapsed_s=time.perf_counter() - start, attrs=attrs)
+                           elapsed_s=time.perf_counter() - start, provenance=attrs)
