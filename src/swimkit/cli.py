@@ -605,6 +605,9 @@ def cmd_optimize(args) -> int:
 
 COMMANDS = {"field": cmd_field, "simulate": cmd_simulate, "sweep": cmd_sweep, "reproduce": cmd_reproduce,
             "figure": cmd_figure, "optimize": cmd_optimize}
+#: Commands that may draw figures; :func:`main` selects matplotlib's Agg backend for them (the
+#: library's plotting never selects a backend).
+FIGURE_COMMANDS = ("field", "sweep", "reproduce", "figure")
 
 
 def _join_negative_values(argv: list[str]) -> list[str]:
@@ -628,6 +631,9 @@ def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``swimkit`` command; returns the exit code."""
     parser = build_parser()
     args = parser.parse_args(_join_negative_values(sys.argv[1:] if argv is None else list(argv)))
+    if args.command in FIGURE_COMMANDS:  # figures go to files: the non-interactive backend, set here only
+        import matplotlib
+        matplotlib.use("Agg")
     try:
         return COMMANDS[args.command](args)
     except InputError as exc:

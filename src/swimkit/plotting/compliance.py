@@ -3,10 +3,10 @@ loops over the commanded circle (Fig. shape), displacement per cycle against G (
 
 from __future__ import annotations
 
-from . import _backend  # noqa: F401
+import numpy as np
 
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+from ._figure import axes as _new_axes
+from ._figure import new_figure
 
 
 def _row(result, G: float) -> int:
@@ -19,16 +19,17 @@ def _row(result, G: float) -> int:
 def plot_joint_traces(result, G_values=(0.0, 0.25, 1.0), joints_model=None, axes=None):
     """Commanded and emergent joint angles over the last cycle, compliant region shaded.
 
-    ``joints_model`` is the (batched) :class:`~swimkit.joints.CableJoints` of the run; the region
-    ``[alpha_min(psi), alpha_max(psi)]`` is drawn for each G row. Returns the artists.
+    ``joints_model`` is the (batched) :class:`~swimkit.joints.CableJoints` of the run (e.g.
+    ``result.trajectory.joints``); the region ``[alpha_min(psi), alpha_max(psi)]`` is drawn for
+    each G row. ``axes``: a (n_joints, len(G_values)) grid; a new figure when None. Returns the
+    artists.
     """
     traj = result.trajectory
     sl = traj.last_cycle()
     t = (traj.t[sl] - traj.t[sl][0]) / traj.period
     nj = traj.alpha.shape[-1]
     if axes is None:
-        _, axes = plt.subplots(nj, len(G_values), figsize=(3.2 * len(G_values), 2.4 * nj), sharex=True,
-                               sharey=True, squeeze=False)
+        axes = _trace_axes(nj, len(G_values))[1]
     artists = []
     for c, G in enumerate(G_values):
         i = _row(result, G)
@@ -59,8 +60,7 @@ def plot_emergent_loops(result, G_values=(0.0, 0.25, 0.75, 1.25), axes=None):
     traj = result.trajectory
     sl = traj.last_cycle()
     if axes is None:
-        _, axes = plt.subplots(1, len(G_values), figsize=(3.0 * len(G_values), 3.1), squeeze=False)
-        axes = axes[0]
+        axes = _loop_axes(len(G_values))[1]
     artists = []
     for ax, G in zip(axes, G_values):
         i = _row(result, G)
@@ -82,8 +82,7 @@ def plot_emergent_loops(result, G_values=(0.0, 0.25, 0.75, 1.25), axes=None):
 
 def plot_displacement_vs_G(result, ax=None):
     """Displacement per cycle (BL) against G: RFT simulation (with spread) and predictions."""
-    if ax is None:
-        _, ax = plt.subplots(figsize=(4.8, 3.6))
+    ax = _new_axes(ax, figsize=(4.8, 3.6))
     G = result.G
     artists = [ax.errorbar(G, result.displacement_mean, yerr=result.displacement_std, fmt="o-", color="tab:blue",
                            label="RFT simulation", ms=4)]
@@ -98,6 +97,24 @@ def plot_displacement_vs_G(result, ax=None):
     return artists
 
 
+def _trace_axes(nj: int, ncols: int):
+    fig = new_figure(figsize=(3.2 * ncols, 2.4 * nj))
+    return fig, fig.subplots(nj, ncols, sharex=True, sharey=True, squeeze=False)
+
+
+def _loop_axes(ncols: int):
+    fig = new_figure(figsize=(3.0 * ncols, 3.1))
+    return fig, fig.subplots(1, ncols, squeeze=False)[0]
+
+
+def cable_model(result):
+    """The run's :class:`~swimkit.joints.CableJoints` (from its trajectory), or None."""
+    from ..joints import CableJoints
+
+    joints = result.trajectory.joints
+    return joints if isinstance(joints, CableJoints) else None
+
+
 def _title(result, sep: str = "; ") -> str:
     cfg = result.config
     return (f"commanded circle A = {cfg.amplitude_deg:g} deg through {cfg.compliance} joints{sep}"
@@ -108,12 +125,8 @@ def save_joint_traces(result, path, G_values=(0.0, 0.25, 1.0)):
     """Fig. G: commanded and emergent joint angles with the compliant region shaded; returns the path."""
     from .fields import save
 
-    from ..joints import CableJoints
-
-    body, medium = result.config.swimmer.build()
-    model = result.config.joints(body.link_length, medium)
-    plot_joint_traces(result, G_values=G_values, joints_model=model if isinstance(model, CableJoints) else None)
-    fig = plt.gcf()
+    fig, axes = _trace_axes(result.trajectory.alpha.shape[-1], len(G_values))
+    plot_joint_traces(result, G_values=G_values, joints_model=cable_model(result), axes=axes)
     fig.suptitle(_title(result), fontsize=8)
     fig.tight_layout()
     return save(fig, path)
@@ -123,8 +136,8 @@ def save_emergent_loops(result, path, G_values=(0.0, 0.25, 0.75, 1.25)):
     """Fig. shape: emergent loops over the commanded circle; returns the path."""
     from .fields import save
 
-    plot_emergent_loops(result, G_values=G_values)
-    fig = plt.gcf()
+    fig, axes = _loop_axes(len(G_values))
+    plot_emergent_loops(result, G_values=G_values, axes=axes)
     fig.suptitle(_title(result), fontsize=8)
     fig.tight_layout()
     return save(fig, path)
@@ -134,7 +147,8 @@ def save_displacement_vs_G(result, path):
     """Fig. Velo: displacement per cycle against G with the predictions; returns the path."""
     from .fields import save
 
-    fig, ax = plt.subplots(figsize=(5.6, 4.0))
+    fig = new_figure(figsize=(5.6, 4.0))
+    ax = fig.add_subplot()
     plot_displacement_vs_G(result, ax=ax)
     cfg = result.config
     ax.set_title(f"{cfg.cycles} cycles, last {cfg.cycles - cfg.discard} kept; frame {cfg.swimmer.frame}", fontsize=8)

@@ -2,10 +2,9 @@
 
 from __future__ import annotations
 
-from . import _backend  # noqa: F401
+from ._figure import axes as _new_axes
+from ._figure import new_figure
 from .fields import save  # noqa: F401  (re-exported for experiments)
-
-import matplotlib.pyplot as plt  # noqa: E402
 
 SERIES = (
     ("displacement_per_cycle_bl", "exact (SE(2))", "k", "o-"),
@@ -21,8 +20,7 @@ def plot_displacement_vs_amplitude(rows: list[dict], medium: str, ax=None):
     ``rows`` are dicts with ``medium``, ``amplitude_deg`` and the keys of :data:`SERIES`.
     Returns the list of line artists.
     """
-    if ax is None:
-        _, ax = plt.subplots(figsize=(4.5, 3.8))
+    ax = _new_axes(ax, figsize=(4.5, 3.8))
     sel = sorted((r for r in rows if r["medium"] == medium), key=lambda r: r["amplitude_deg"])
     amp = [r["amplitude_deg"] for r in sel]
     lines = []
@@ -39,7 +37,8 @@ def plot_displacement_vs_amplitude(rows: list[dict], medium: str, ax=None):
 
 def plot_circle_table(rows: list[dict], media=("viscous", "granular")):
     """One panel per medium; returns the figure."""
-    fig, axes = plt.subplots(1, len(media), figsize=(5.0 * len(media), 4.0), constrained_layout=True, squeeze=False)
+    fig = new_figure(figsize=(5.0 * len(media), 4.0), layout="constrained")
+    axes = fig.subplots(1, len(media), squeeze=False)
     for ax, medium in zip(axes[0], media):
         plot_displacement_vs_amplitude(rows, medium, ax=ax)
     fig.suptitle("circular gait: displacement per cycle, exact and first-order predictions", fontsize=11)

@@ -16,12 +16,12 @@ from pathlib import Path
 
 import numpy as np
 
-from . import _backend  # noqa: F401  (selects Agg before pyplot is imported)
+from matplotlib.colors import TwoSlopeNorm
+
 from ..errors import InputError
 from ..mechanics.fields import ROWS, ConnectionField
-
-import matplotlib.pyplot as plt  # noqa: E402
-from matplotlib.colors import TwoSlopeNorm  # noqa: E402
+from ._figure import axes as _new_axes
+from ._figure import close, new_figure
 
 ROW_LABELS = {"x": r"$A_x$ (forward)", "y": r"$A_y$ (lateral)", "theta": r"$A_\theta$ (rotation)"}
 #: Factor applied to the height function before plotting, as in the paper's Fig. 3.
@@ -29,9 +29,7 @@ HEIGHT_SCALE = 100.0
 
 
 def _axes(ax):
-    if ax is None:
-        _, ax = plt.subplots(figsize=(4.2, 4.0))
-    return ax
+    return _new_axes(ax, figsize=(4.2, 4.0))
 
 
 def _decorate(ax, fld: ConnectionField) -> None:
@@ -122,7 +120,8 @@ def plot_height(fld: ConnectionField, ax=None, quantity: str = "curl", scale: fl
 
 def plot_field_figure(fld: ConnectionField, title: str | None = None, gait_amplitude: float | None = None):
     """The Fig. 3 style figure: connection rows x, y, theta and the forward height function."""
-    fig, axes = plt.subplots(1, 4, figsize=(17, 4.4), constrained_layout=True)
+    fig = new_figure(figsize=(17, 4.4), layout="constrained")
+    axes = fig.subplots(1, 4)
     for ax, row in zip(axes[:3], ROWS):
         plot_connection(fld, row, ax=ax)
     plot_height(fld, ax=axes[3], gait_amplitude=gait_amplitude)
@@ -132,8 +131,9 @@ def plot_field_figure(fld: ConnectionField, title: str | None = None, gait_ampli
 
 
 def save(fig, path: str | Path, dpi: int = 120) -> Path:
-    """Save and close a figure; returns the path."""
+    """Save a figure (format from the extension) and release it from pyplot if pyplot holds it;
+    returns the path."""
     path = Path(path)
     fig.savefig(path, dpi=dpi)
-    plt.close(fig)
+    close(fig)
     return path

@@ -4,16 +4,15 @@ G in shape space, and joint-angle traces over one cycle)."""
 
 from __future__ import annotations
 
-from . import _backend  # noqa: F401
+import numpy as np
 
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+from ._figure import axes as _new_axes
+from ._figure import new_figure
 
 
 def plot_displacement_vs_G(result, ax=None):
     """Displacement per cycle against G: circular (black) and optimised (purple) commands."""
-    if ax is None:
-        _, ax = plt.subplots(figsize=(4.6, 3.5))
+    ax = _new_axes(ax, figsize=(4.6, 3.5))
     rows = result.rows()
     G = [r["G"] for r in rows]
     art = ax.plot(G, [r["circle_displacement_bl"] for r in rows], "o-", color="k", label="circular command")
@@ -38,8 +37,7 @@ def plot_realised_loops(result, G_values=None, axes=None):
     if G_values is None:
         G_values = tuple(sorted(result.G)[-3:])
     if axes is None:
-        _, axes = plt.subplots(1, len(G_values), figsize=(3.0 * len(G_values), 3.1), squeeze=False)
-        axes = axes[0]
+        axes = new_figure(figsize=(3.0 * len(G_values), 3.1)).subplots(1, len(G_values), squeeze=False)[0]
     s = result.final
     t = result.synthesis.t
     target = np.degrees(result.optimum.gait.shape(t))
@@ -66,7 +64,7 @@ def plot_execution(result, G: float = 1.0, axes=None):
     """At one G: the optimised command (dashed), the optimal emergent gait (purple) and the
     realised gait (orange) in shape space, and the joint-angle traces over one cycle."""
     if axes is None:
-        fig = plt.figure(figsize=(9.5, 3.6))
+        fig = new_figure(figsize=(9.5, 3.6))
         axes = [fig.add_subplot(1, 3, 1), fig.add_subplot(1, 3, 2), fig.add_subplot(1, 3, 3)]
     s = result.final
     i = int(np.flatnonzero(np.isclose(result.G, G))[0])
@@ -101,7 +99,7 @@ def save_optiR_1(result, path):
 
     G_values = tuple(sorted(result.G)[-3:])
     ncol = 1 + len(G_values)
-    fig = plt.figure(figsize=(3.0 * ncol, 3.4))
+    fig = new_figure(figsize=(3.0 * ncol, 3.4))
     ax0 = fig.add_subplot(1, ncol, 1)
     plot_displacement_vs_G(result, ax0)
     axes = [fig.add_subplot(1, ncol, k) for k in range(2, ncol + 1)]
@@ -114,7 +112,7 @@ def save_optiR_2(result, path, G: float = 1.0):
     """Fig. optiR_2: command, optimum and realised gait at G in shape space; joint traces."""
     from .fields import save
 
-    fig = plt.figure(figsize=(10.0, 3.5))
+    fig = new_figure(figsize=(10.0, 3.5))
     axes = [fig.add_subplot(1, 3, k) for k in (1, 2, 3)]
     plot_execution(result, G=G, axes=axes)
     fig.tight_layout()
