@@ -7,9 +7,11 @@ reported in body lengths (BL) only at the edges (CLI, figures, reports).
 """
 
 from ._version import __version__
+from .dynamics import Trajectory, simulate
 from .errors import ConvergenceError, InputError, SwimkitError
-from .gaits import CircleGait, FourierGait
+from .gaits import CircleGait, FourierGait, SampledGait
 from .geometry.body import Body
+from .joints import CableJoints, CustomJoint, LinearSpring, RigidJoints, StateDependentSpring
 from .media import CustomMedium, GranularMedium, ViscousMedium, preset
 from .mechanics.balance import balance
 from .mechanics.connection import local_connection
@@ -17,5 +19,6 @@ from .mechanics.displacement import cycle_displacement
 from .mechanics.fields import ShapeGrid, compute_field
 
 __all__ = ["__version__", "Body", "ViscousMedium", "GranularMedium", "CustomMedium", "preset",
-           "CircleGait", "FourierGait", "balance", "local_connection", "cycle_displacement",
-           "ShapeGrid", "compute_field", "SwimkitError", "InputError", "ConvergenceError"]
+           "CircleGait", "FourierGait", "SampledGait", "RigidJoints", "LinearSpring", "StateDependentSpring",
+           "CableJoints", "CustomJoint", "simulate", "Trajectory", "balance", "local_connection",
+           "cycle_displacement", "ShapeGrid", "compute_field", "SwimkitError", "InputError", "ConvergenceError"]
