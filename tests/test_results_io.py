@@ -263,7 +263,9 @@ def test_cli_sweep_files_are_byte_identical_and_load(tmp_path, capsys):
     argv = ["sweep", "--medium", "granular", "--G", "0:1:1", "--elements", "4", "--cycles", "2", "--discard", "1",
             "--steps-per-cycle", "40", "--grid", "5", "--quiet"]
     for name in ("a", "b"):
-        assert main([*argv, "--out", str(tmp_path / name)]) == 0
+        assert main([*argv, "--out", str(tmp_path / name), "--json"]) == 0
+        printed = json.loads(capsys.readouterr().out)
+        assert printed["provenance"]["created_utc"]  # the time of the run is printed, not stored
     for f in ("sweep.nc", "sweep.csv"):
         assert filecmp.cmp(tmp_path / "a" / f, tmp_path / "b" / f, shallow=False), f
     back = compliance.load(tmp_path / "a" / "sweep.nc")

@@ -443,7 +443,7 @@ def cmd_simulate(args) -> int:
                                              area_method=args.area_method)
         result = prescribed.run(config)
         if args.json:
-            print(to_json(result.to_dict()))
+            print(to_json(result.to_dict(), stamp=True))
         else:
             print(prescribed.format_summary(result))
         return 0
@@ -467,7 +467,7 @@ def cmd_simulate(args) -> int:
         robot_commands(joints, config.command(), samples_per_cycle=config.steps_per_cycle).to_csv(str(commands_out))
         record["commands_out"] = str(commands_out)
     if args.json:
-        print(to_json(record))
+        print(to_json(record, stamp=True))
     else:
         print(compliance.format_summary(result))
         if commands_out is not None:
@@ -497,7 +497,7 @@ def cmd_sweep(args) -> int:
     if args.json:
         print(to_json({"rows": compliance.json_rows(result), "files": [str(p) for p in paths],
                        "engine": compliance.engine(result), "elapsed_s": result.elapsed_s,
-                       "parameters": compliance.run_parameters(result), "provenance": result.provenance}))
+                       "parameters": compliance.run_parameters(result), "provenance": result.provenance}, stamp=True))
     else:
         print(compliance.markdown(result))
         print(f"sweep: {len(args.G_values)} G value(s), {config.cycles} cycles (first {config.discard} discarded) "
@@ -595,7 +595,7 @@ def cmd_optimize(args) -> int:
     if args.json:
         d = result.to_dict()
         d["files"] = [str(p) for p in written]
-        print(to_json(d))
+        print(to_json(d, stamp=True))
     else:
         print(optimize_run.format_summary(result))
         if written:

@@ -52,16 +52,24 @@ def provenance(**parameters: Any) -> dict:
     }
 
 
+def stamped(record: dict) -> dict:
+    """A copy of the provenance ``record`` with ``created_utc``, the time now (UTC, ISO 8601,
+    seconds), after ``swimkit_version``."""
+    out = {k: v for k, v in record.items() if k != "created_utc"}
+    now = _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")
+    return {"swimkit_version": out.pop("swimkit_version", __version__), "created_utc": now, **out}
+
+
 def run_record(**parameters: Any) -> dict:
-    """:func:`provenance` plus ``created_utc``, the time of the run (UTC, ISO 8601, seconds).
-
-    For reports (``report.md``), not for data files.
-    """
-    record = provenance(**parameters)
-    return {"swimkit_version": record.pop("swimkit_version"),
-            "created_utc": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"), **record}
+    """:func:`provenance` plus ``created_utc``, the time of the run. For reports (``report.md``)
+    and printed output, not for data files."""
+    return stamped(provenance(**parameters))
 
 
-def to_json(record: dict) -> str:
-    """Serialise a provenance or result record (numpy-aware)."""
+def to_json(record: dict, stamp: bool = False) -> str:
+    """Serialise a provenance or result record (numpy-aware). ``stamp``: give the record's
+    ``provenance`` entry the time of the run (:func:`stamped`), for printed output such as
+    ``swimkit simulate --json``."""
+    if stamp and isinstance(record.get("provenance"), dict):
+        record = {**record, "provenance": stamped(record["provenance"])}
     return json.dumps(_plain(record), indent=2, sort_keys=False)
