@@ -106,7 +106,7 @@ def test_compiled_equals_generic(medium_name, joint_kind, option):
     kw = dict(cycles=1, steps_per_cycle=24, terms=opt["terms"], pose0=np.array([0.01, -0.02, 0.3]))
     fast = simulate(body, medium, joints, commands, engine="compiled", **kw)
     ref = simulate(body, medium, joints, commands, engine="generic", **kw)
-    assert fast.attrs["parameters"]["engine"] == "compiled" and ref.attrs["parameters"]["engine"] == "generic"
+    assert fast.provenance["parameters"]["engine"] == "compiled" and ref.provenance["parameters"]["engine"] == "generic"
     for name in ("alpha", "alpha_dot", "xi", "pose", "joint_torques", "dissipation"):
         a, b = getattr(fast, name), getattr(ref, name)
         assert a.shape == b.shape
@@ -149,7 +149,7 @@ def test_default_paths_run_on_the_compiled_engine(monkeypatch):
         for joints in (RigidJoints(), CableJoints.for_command(command, 0.5, medium, 0.1),
                        LinearSpring(K=0.05)):
             tr = simulate(body, medium, joints, command, cycles=1, steps_per_cycle=20)
-            assert tr.attrs["parameters"]["engine"] == "compiled"
+            assert tr.provenance["parameters"]["engine"] == "compiled"
         sk.balance(body, medium, [0.3, 0.2], [1.0, -1.0])
         sk.compute_field(body, medium, sk.ShapeGrid(n=5, half_range=1.0))
         assert choose("auto", medium, CableJoints(G=0.5), (Tether(),)) == "compiled"
@@ -176,7 +176,7 @@ def test_engine_choice_and_errors():
         simulate(body, medium, joints, command, cycles=1, steps_per_cycle=20, engine="compiled", terms=(Drag(),))
     assert choose("auto", medium, joints, (Drag(),)) == "generic"
     tr = simulate(body, medium, joints, command, cycles=1, steps_per_cycle=20, terms=(Drag(),))
-    assert tr.attrs["parameters"]["engine"] == "generic"
+    assert tr.provenance["parameters"]["engine"] == "generic"
     for engine in ("compiled", "generic"):  # an unreachable tolerance must raise, never return
         with pytest.raises(ConvergenceError):
             simulate(body, medium, joints, command, cycles=1, steps_per_cycle=20, tol=1e-300, engine=engine)

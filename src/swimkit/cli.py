@@ -443,7 +443,7 @@ def cmd_simulate(args) -> int:
                                              area_method=args.area_method)
         result = prescribed.run(config)
         if args.json:
-            print(to_json(result.to_dict()))
+            print(to_json(result.to_dict(), stamp=True))
         else:
             print(prescribed.format_summary(result))
         return 0
@@ -461,16 +461,13 @@ def cmd_simulate(args) -> int:
     result = _run_compliant(args, config, f"simulate ({args.compliance})")
     record = compliance.single_record(result)
     if commands_out is not None:
-        from dataclasses import replace
-
         from .robot import robot_commands
 
-        body, medium = config.swimmer.build()
-        joints = replace(config.joints(body.link_length, medium), G=float(G))
+        joints = result.trajectory.joints.row(0)  # the cable joints the simulation ran with
         robot_commands(joints, config.command(), samples_per_cycle=config.steps_per_cycle).to_csv(str(commands_out))
         record["commands_out"] = str(commands_out)
     if args.json:
-        print(to_json(record))
+        print(to_json(record, stamp=True))
     else:
         print(compliance.format_summary(result))
         if commands_out is not None:
@@ -500,7 +497,7 @@ def cmd_sweep(args) -> int:
     if args.json:
         print(to_json({"rows": compliance.json_rows(result), "files": [str(p) for p in paths],
                        "engine": compliance.engine(result), "elapsed_s": result.elapsed_s,
-                       "parameters": compliance.run_parameters(result), "provenance": result.attrs}))
+                       "parameters": compliance.run_parameters(result), "provenance": result.provenance}, stamp=True))
     else:
         print(compliance.markdown(result))
         print(f"sweep: {len(args.G_values)} G value(s), {config.cycles} cycles (first {config.discard} discarded) "
@@ -598,7 +595,7 @@ def cmd_optimize(args) -> int:
     if args.json:
         d = result.to_dict()
         d["files"] = [str(p) for p in written]
-        print(to_json(d))
+        print(to_json(d, stamp=True))
     else:
         print(optimize_run.format_summary(result))
         if written:
@@ -608,6 +605,9 @@ def cmd_optimize(args) -> int:
 
 COMMANDS = {"field": cmd_field, "simulate": cmd_simulate, "sweep": cmd_sweep, "reproduce": cmd_reproduce,
             "figure": cmd_figure, "optimize": cmd_optimize}
+#: Commands that may draw figures; :func:`main` selects matplotlib's Agg backend for them (the
+#: library's plotting never selects a backend).
+FIGURE_COMMANDS = ("field", "sweep", "reproduce", "figure")
 
 
 def _join_negative_values(argv: list[str]) -> list[str]:
@@ -631,6 +631,9 @@ def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``swimkit`` command; returns the exit code."""
     parser = build_parser()
     args = parser.parse_args(_join_negative_values(sys.argv[1:] if argv is None else list(argv)))
+    if args.command in FIGURE_COMMANDS:  # figures go to files: the non-interactive backend, set here only
+        import matplotlib
+        matplotlib.use("Agg")
     try:
         return COMMANDS[args.command](args)
     except InputError as exc:

@@ -1,4 +1,9 @@
-"""Provenance records attached to every result: parameters, swimkit version, frame and units."""
+"""Provenance records attached to every result: parameters, swimkit version, frame and units.
+
+:func:`provenance` is deterministic: the same parameters give the same record, so data files
+that embed it (netCDF, CSV headers) are identical byte for byte across runs. The time of a run
+belongs to its report only: :func:`run_record` adds ``created_utc`` to a provenance record.
+"""
 
 from __future__ import annotations
 
@@ -33,10 +38,13 @@ def _plain(value: Any) -> Any:
 
 
 def provenance(**parameters: Any) -> dict:
-    """A provenance dict: the given parameters plus version, time and platform."""
+    """A provenance dict: the given parameters plus the swimkit, Python and numpy versions.
+
+    It holds no time stamp (nor timings), so that files embedding it are reproducible byte for
+    byte; see :func:`run_record` for a record with the time of the run.
+    """
     return {
         "swimkit_version": __version__,
-        "created_utc": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
         "python": platform.python_version(),
         "numpy": np.__version__,
         "units": "SI inside (m, s, rad, N); displacements reported in body lengths (BL)",
@@ -44,6 +52,24 @@ def provenance(**parameters: Any) -> dict:
     }
 
 
-def to_json(record: dict) -> str:
-    """Serialise a provenance or result record (numpy-aware)."""
+def stamped(record: dict) -> dict:
+    """A copy of the provenance ``record`` with ``created_utc``, the time now (UTC, ISO 8601,
+    seconds), after ``swimkit_version``."""
+    out = {k: v for k, v in record.items() if k != "created_utc"}
+    now = _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")
+    return {"swimkit_version": out.pop("swimkit_version", __version__), "created_utc": now, **out}
+
+
+def run_record(**parameters: Any) -> dict:
+    """:func:`provenance` plus ``created_utc``, the time of the run. For reports (``report.md``)
+    and printed output, not for data files."""
+    return stamped(provenance(**parameters))
+
+
+def to_json(record: dict, stamp: bool = False) -> str:
+    """Serialise a provenance or result record (numpy-aware). ``stamp``: give the record's
+    ``provenance`` entry the time of the run (:func:`stamped`), for printed output such as
+    ``swimkit simulate --json``."""
+    if stamp and isinstance(record.get("provenance"), dict):
+        record = {**record, "provenance": stamped(record["provenance"])}
     return json.dumps(_plain(record), indent=2, sort_keys=False)

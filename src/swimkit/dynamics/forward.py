@@ -168,7 +168,9 @@ def simulate(body: Body, medium: Medium, joints: JointModel, command: Gait | lis
                        method=method, solver=s.describe(), frame=body.frame, engine=used)
     return Trajectory(t=t, psi=psi, alpha=alpha, alpha_dot=qs[..., 3:].copy(), xi=qs[..., :3].copy(), pose=pose,
                       joint_torques=torques, dissipation=dissipation, engagement=engagement, period=period,
-                      steps_per_cycle=steps_per_cycle, body_length=body.body_length, attrs=attrs)
+                      steps_per_cycle=steps_per_cycle, body_length=body.body_length, provenance=attrs, body=body,
+                      medium=medium, joints=joints, command=tuple(command) if isinstance(command, list) else command,
+                      force_terms=terms)
 
 
 def _outputs(body: Body, medium: Medium, terms: tuple, t: np.ndarray, alpha: np.ndarray, qs: np.ndarray,
