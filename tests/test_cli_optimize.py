@@ -43,3 +43,23 @@ def test_optimize_bad_values_one_line(capsys):
     with pytest.raises(SystemExit) as exc:
         main(["optimize", "--joint-limit", "-5"])
     assert exc.value.code == 2
+
+
+def test_optimize_rigid_reports_the_optimum_as_its_own_command(capsys):
+    """Rigid joints: the command is the optimal emergent gait itself (no synthesis), and its
+    simulated displacement is the optimum's exact displacement."""
+    code = main(["optimize", "--compliance", "rigid", "--json"] + FAST)
+    assert code == 0, capsys.readouterr().err
+    d = json.loads(capsys.readouterr().out)
+    for key in ("optimal_displacement_per_cycle_bl", "optimal_first_order_displacement_per_cycle_bl",
+                "command_displacement_per_cycle_bl", "shape_rms_error_deg", "max_abs_alpha_deg",
+                "circle_displacement_per_cycle_bl", "square_displacement_per_cycle_bl", "emergent_fourier_deg",
+                "command_fourier_deg", "synthesis_method", "compliance", "G", "elapsed_s", "provenance"):
+        assert key in d, key
+    assert d["compliance"] == "rigid" and d["G"] is None
+    assert d["synthesis_method"].startswith("rigid")
+    assert d["command_fourier_deg"] == d["emergent_fourier_deg"]
+    assert d["shape_rms_error_deg"] == pytest.approx(0.0, abs=1e-9)
+    # trapezoidal pose over 200 steps against 4th-order Magnus: agree to well under 1 %
+    assert d["command_displacement_per_cycle_bl"] == pytest.approx(d["optimal_displacement_per_cycle_bl"], rel=5e-3)
+    assert d["command_displacement_per_cycle_std_bl"] == pytest.approx(0.0, abs=1e-12)

@@ -19,6 +19,8 @@ def _plain(value: Any) -> Any:
         if hasattr(value, "describe"):
             return _plain(value.describe())
         return {f.name: _plain(getattr(value, f.name)) for f in dataclasses.fields(value)}
+    if not isinstance(value, type) and callable(getattr(value, "describe", None)):
+        return _plain(value.describe())  # e.g. RigidJoints, which is not a dataclass
     if isinstance(value, dict):
         return {str(k): _plain(v) for k, v in value.items()}
     if isinstance(value, (list, tuple)):

@@ -151,7 +151,10 @@ def synthesize_commands(body: Body, medium: Medium, joints: JointModel, target: 
     a_star = target.shape(t)
     history = []
     if joints.is_rigid:
-        commands = [FourierGait.fit(t[:-1], a_star[:-1], settings.order, T)] * nb
+        # No synthesis: the shape is the command, so the command is the target itself.
+        command = target if isinstance(target, FourierGait) else FourierGait.fit(t[:-1], a_star[:-1],
+                                                                                  settings.order, T)
+        commands = [command] * nb
         method = "rigid (command = target)"
     elif isinstance(joints, (LinearSpring, StateDependentSpring)) and nb == 1:
         inv = spring_inverse(body, medium, joints, target, n_samples=n, order=settings.order)
@@ -184,14 +187,19 @@ def synthesize_commands(body: Body, medium: Medium, joints: JointModel, target: 
                 # of motion (the granular map depends on the direction of alpha_dot, not only on the path).
                 update = update + settings.derivative_gain * np.gradient(err, t, axis=1)[:, :-1]
             commands = _project(t[:-1], current + settings.gain * update, settings.order, T)
-    tr = simulate(body, medium, joints, commands, cycles=settings.verify_cycles, steps_per_cycle=n,
-                  alpha0=np.broadcast_to(a_star[0], (nb, 2)))
+    if joints.is_rigid:
+        # A prescribed shape repeats identically and has no transient: one cycle is every cycle
+        # (and the initial shape is the command's, so alpha0 is not set).
+        verify_cycles, discard, alpha0 = 1, 0, None
+    else:
+        verify_cycles, discard, alpha0 = settings.verify_cycles, settings.discard, np.broadcast_to(a_star[0], (nb, 2))
+    tr = simulate(body, medium, joints, commands, cycles=verify_cycles, steps_per_cycle=n, alpha0=alpha0)
     sl = tr.last_cycle()
-    mean, std = tr.displacement_per_cycle(settings.discard)
+    mean, std = tr.displacement_per_cycle(discard)
     rms = _rms_deg(tr.alpha[:, sl], a_star[None])
     hist = np.array(history) if history else rms[None]
     return SynthesisResult(commands=commands, displacement_mean=mean, displacement_std=std,
-                           rotation=tr.rotation_per_cycle(settings.discard), rms_error_deg=rms,
+                           rotation=tr.rotation_per_cycle(discard), rms_error_deg=rms,
                            history_deg=hist, realised=tr.alpha[:, sl], t=t, method=method,
                            elapsed_s=time.perf_counter() - start)
 
