@@ -49,7 +49,17 @@ def test_field_needs_two_joints():
 def test_interpolator_rejects_points_outside_grid():
     field = compute_field(sk.Body(elements_per_link=2), sk.preset("viscous"), ShapeGrid(7, 0.5))
     f = field.interpolator("curl")
-    np.testing.assert_allclose(f(np.array([[0.0, 0.1]])), field.interpolator("curl")(np.array([[0.0, 0.1]])))
+    # At a grid node the splines (s = 0) reproduce the grid's own curl exactly.
+    node = np.array([[field.axis[3], field.axis[4]]])
+    np.testing.assert_allclose(f(node)[0], field.curl[3, 4], rtol=1e-12, atol=1e-15)
+    # Between nodes, the reference is the pointwise curl of the local connection
+    # (swimkit.mechanics.height.curl: central differences, h = 1e-4 rad); the 7-point grid's
+    # spacing of 1/6 rad leaves it within 2 % of the largest value (measured 0.3 % on the x row).
+    conn = lambda a: local_connection(sk.Body(elements_per_link=2), sk.preset("viscous"), a).matrix
+    between = np.array([[0.0, 0.1], [0.2, -0.3]])
+    reference = curl(conn, between)
+    assert np.all(np.abs(reference[:, 0]) > 4e-3)  # large enough that a sign error cannot hide
+    np.testing.assert_allclose(f(between), reference, atol=2e-2 * np.abs(reference).max())
     with pytest.raises(InputError, match="grid"):
         f(np.array([[0.9, 0.0]]))
     with pytest.raises(InputError, match="quantity"):
