@@ -1,5 +1,7 @@
 """``swimkit optimize``: the JSON contract, the command files, and one-line errors."""
 
+import contextlib
+import io
 import json
 
 import pytest
@@ -11,14 +13,18 @@ FAST = ["--elements", "4", "--order", "2", "--no-refine", "--iterations", "3"]
 
 @pytest.fixture(scope="module")
 def optimized(tmp_path_factory):
+    """One ``optimize --json --out DIR`` run shared by the tests below: (DIR, exit code, JSON).
+    Each test that needs the run's files gets them from here, so none depends on another."""
     out = tmp_path_factory.mktemp("opt")
-    return out
+    buf = io.StringIO()
+    with contextlib.redirect_stdout(buf):
+        code = main(["optimize", "--medium", "granular", "--G", "0.25", "--json", "--out", str(out)] + FAST)
+    return out, code, json.loads(buf.getvalue()) if code == 0 else None
 
 
-def test_optimize_json_contract_and_files(optimized, capsys):
-    code = main(["optimize", "--medium", "granular", "--G", "0.25", "--json", "--out", str(optimized)] + FAST)
+def test_optimize_json_contract_and_files(optimized):
+    out, code, d = optimized
     assert code == 0
-    d = json.loads(capsys.readouterr().out)
     for key in ("optimal_displacement_per_cycle_bl", "command_displacement_per_cycle_bl", "shape_rms_error_deg",
                 "max_abs_alpha_deg", "emergent_fourier_deg", "command_fourier_deg", "provenance"):
         assert key in d
@@ -26,14 +32,19 @@ def test_optimize_json_contract_and_files(optimized, capsys):
     assert max(d["max_abs_alpha_deg"]) <= 75.0 + 1e-6
     assert d["command_displacement_per_cycle_bl"] > 0.5 * d["optimal_displacement_per_cycle_bl"]
     assert d["shape_rms_error_deg"] < 10.0
-    assert (optimized / "command.csv").exists() and (optimized / "cable_commands.csv").exists()
+    assert (out / "command.csv").exists() and (out / "cable_commands.csv").exists()
+    assert d["files"] == [str(out / "command.csv"), str(out / "cable_commands.csv")]
     assert len(d["command_fourier_deg"]["cos"][0]) == 10
 
 
 def test_optimize_refuses_to_overwrite(optimized, capsys):
-    code = main(["optimize", "--out", str(optimized)] + FAST)
+    out, code, _ = optimized
+    assert code == 0 and (out / "command.csv").exists()
+    before = (out / "command.csv").read_text()
+    code = main(["optimize", "--out", str(out)] + FAST)
     err = capsys.readouterr().err.strip().splitlines()
     assert code == 2 and len(err) == 1 and "--force" in err[0]
+    assert (out / "command.csv").read_text() == before
 
 
 def test_optimize_bad_values_one_line(capsys):
