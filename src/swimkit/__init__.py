@@ -6,6 +6,10 @@ velocities in the body frame (default: the paper's weighted-average frame); disp
 reported in body lengths (BL) only at the edges (CLI, figures, reports).
 """
 
+from . import _numba_cache
+
+_numba_cache.configure()  # before numba is imported: a writable kernel cache, or a temporary one
+
 from ._version import __version__
 from .errors import ConvergenceError, InputError, SwimkitError
 from .gaits import CircleGait, FourierGait
