@@ -159,7 +159,8 @@ def _add_compliance_options(p: argparse.ArgumentParser, sweep: bool) -> None:
                             "series spring, --stiffness) or cable (the paper's cable scheme, --G)")
         g.add_argument("--stiffness", type=_positive("N m/rad"), default=None, metavar="NM_PER_RAD",
                        help="spring only: series spring stiffness in N m/rad (default 2 tau_ref, the "
-                            "medium's torque scale C_S L^2 at the command's peak speed)")
+                            "medium's torque scale (C_S + C_F) L^2 for granular media, at the command's peak "
+                            "speed)")
         g.add_argument("--G", type=_nonnegative(""), default=None, metavar="G",
                        help="cable only: generalized compliance, dimensionless, >= 0 (default 0.5; 0 rigid, "
                             "0.5 directionally, 1 bidirectionally compliant)")
@@ -262,7 +263,8 @@ def build_parser() -> argparse.ArgumentParser:
     g.add_argument("--G", type=_nonnegative(""), default=1.0, metavar="G",
                    help="cable: generalized compliance, dimensionless, >= 0 (default 1)")
     g.add_argument("--stiffness", type=_positive("N m/rad"), default=None, metavar="NM_PER_RAD",
-                   help="spring: stiffness in N m/rad (default 2 tau_ref)")
+                   help="spring: stiffness in N m/rad (default 2 tau_ref; tau_ref = (C_S + C_F) L^2 for "
+                        "granular media)")
     g.add_argument("--k-skin", type=_nonnegative("N m/rad"), default=None, metavar="NM_PER_RAD",
                    help="cable: skin stiffness in N m/rad (default 0.05 tau_ref)")
     g.add_argument("--k-cable", type=_positive("N m/rad"), default=None, metavar="NM_PER_RAD",

@@ -45,7 +45,7 @@ class JointModel(ABC):
 
 
 def torque_scale(medium: Medium, link_length: float, speed: float) -> float:
-    """The medium's torque scale ``tau_ref = f(speed) L^2`` in N m (``C_S L^2`` for granular media).
+    """The medium's torque scale ``tau_ref = f(speed) L^2`` in N m (``(C_S + C_F) L^2`` for granular media).
 
     ``f(speed)`` is :meth:`Medium.force_scale` (N/m) at a characteristic element speed (m/s);
     rate-independent media ignore the speed.

@@ -37,7 +37,7 @@ from ..media.base import Medium
 from ..validation import check_nonnegative, check_positive
 from .base import JointModel, torque_scale
 
-#: Defaults in units of the medium's torque scale tau_ref = C_S L^2 (physics.md section 4).
+#: Defaults in units of the medium's torque scale tau_ref = (C_S + C_F) L^2 (granular; physics.md 4 writes C_S L^2).
 DEFAULT_K_SKIN_REL = 0.05
 DEFAULT_K_CABLE_REL = 50.0
 DEFAULT_SLACK_RATIO = 1.5
@@ -125,7 +125,7 @@ class CableJoints(JointModel):
                     k_skin: float | None = None, k_cable: float | None = None, **kwargs) -> "CableJoints":
         """Cable joints for a command: ``A_psi`` = peak |psi_i| per joint, stiffness defaults
         ``k_skin = 0.05 tau_ref``, ``k_cable = 50 tau_ref`` with ``tau_ref`` the medium's torque
-        scale at the command's peak joint-tip speed."""
+        scale (``(C_S + C_F) L^2`` for granular media) at the command's peak joint-tip speed."""
         peak = command.max_abs_angle()
         speed = float(np.max(np.abs(command.sample(256)[2]))) * link_length
         tau = torque_scale(medium, link_length, speed)
