@@ -74,3 +74,15 @@ def test_optimize_rigid_reports_the_optimum_as_its_own_command(capsys):
     # trapezoidal pose over 200 steps against 4th-order Magnus: agree to well under 1 %
     assert d["command_displacement_per_cycle_bl"] == pytest.approx(d["optimal_displacement_per_cycle_bl"], rel=5e-3)
     assert d["command_displacement_per_cycle_std_bl"] == pytest.approx(0.0, abs=1e-12)
+
+
+def test_optimize_end_to_end_result_is_inside_the_box(capsys):
+    from swimkit.optimize.commands import JOINT_LIMIT_TOLERANCE_DEG
+
+    code = main(["optimize", "--G", "0.5", "--end-to-end", "--json"] + FAST)
+    assert code == 0, capsys.readouterr().err
+    d = json.loads(capsys.readouterr().out)
+    assert d["end_to_end_inside_box"] is True
+    assert d["end_to_end_joint_limit_tolerance_deg"] == JOINT_LIMIT_TOLERANCE_DEG
+    assert d["end_to_end_max_abs_alpha_deg"] <= 75.0 + JOINT_LIMIT_TOLERANCE_DEG
+    assert d["end_to_end_displacement_per_cycle_bl"] > 0

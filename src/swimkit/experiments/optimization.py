@@ -17,8 +17,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..optimize.commands import (EndToEndResult, SynthesisResult, SynthesisSettings, cable_joints_for_target,
-                                 optimize_command_end_to_end, synthesize_commands)
+from ..optimize.commands import (JOINT_LIMIT_TOLERANCE_DEG, EndToEndResult, SynthesisResult, SynthesisSettings,
+                                 cable_joints_for_target, optimize_command_end_to_end, synthesize_commands)
 from ..optimize.emergent import EmergentOptimum, EmergentProblem, optimize_emergent_gait
 from ..provenance import provenance
 from ..validation import check_nonnegative
@@ -43,7 +43,7 @@ class OptimizationStudyConfig:
     circle_amplitude_deg : float
         Amplitude of the circular command compared with, deg (paper: 60).
     polish_iterations : int
-        L-BFGS-B iterations of the end-to-end polish of the learned commands on the simulated
+        SLSQP iterations of the end-to-end polish of the learned commands on the simulated
         displacement (0 skips it).
     polish_below : float
         Polish only the G values whose learned command reaches less than this fraction of the
@@ -165,15 +165,19 @@ def _polish(body, medium, joints, synth: SynthesisResult, optimum: EmergentOptim
         e = optimize_command_end_to_end(body, medium, row, [commands[i]], order=2,
                                         joint_limit=config.problem.joint_limit, iterations=config.polish_iterations,
                                         steps_per_cycle=config.synthesis.steps_per_cycle, target=optimum.gait,
-                                        max_rms_deg=config.polish_max_rms_deg)
+                                        max_rms_deg=config.polish_max_rms_deg,
+                                        verify_cycles=config.synthesis.verify_cycles,
+                                        verify_discard=config.synthesis.discard)
         evaluations += e.evaluations
-        if e.displacement_mean[0] > disp[i]:
+        if e.inside_box[0] and e.displacement_mean[0] > disp[i]:
             disp[i], peak[i], rms[i], rot[i] = e.displacement_mean[0], e.max_abs_alpha_deg[0], e.rms_error_deg[0], e.rotation[0]
             realised[i] = e.realised[0]
             commands[i] = e.commands[0]
+    limit_deg = math.degrees(config.problem.joint_limit)
     return EndToEndResult(commands=commands, displacement_mean=disp, max_abs_alpha_deg=peak, rotation=rot,
                           rms_error_deg=rms, realised=realised, evaluations=evaluations,
-                          elapsed_s=time.perf_counter() - t0)
+                          elapsed_s=time.perf_counter() - t0, inside_box=peak <= limit_deg + JOINT_LIMIT_TOLERANCE_DEG,
+                          joint_limit_deg=limit_deg)
 
 
 def markdown(result: OptimizationStudyResult) -> str:
@@ -187,7 +191,7 @@ def markdown(result: OptimizationStudyResult) -> str:
              f"The circle filling the box: {o.circle.exact_bl:.4f}; the square: {o.square.exact_bl:.4f} BL/cycle.",
              "", f"Command synthesis: {result.synthesis.method}, order {result.config.synthesis.order}, starting "
              "from the geometric inverse of the cable bounds; then polished end to end (a 2nd-order correction "
-             "optimised on the simulated displacement, joint-limit and rotation penalties).", "",
+             "optimised on the simulated displacement, the joint box a hard constraint, a rotation penalty).", "",
              "| G | circular command (BL/cycle) | learned command (BL/cycle) | fraction of rigid optimum | "
              "shape RMS error (deg) | polished (BL/cycle) | fraction | RMS (deg) | peak alpha (deg) |",
              "|---|---|---|---|---|---|---|---|---|"]

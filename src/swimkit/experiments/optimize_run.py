@@ -84,9 +84,14 @@ class OptimizeResult:
             "elapsed_s": self.elapsed_s,
         }
         if self.end_to_end is not None:
-            out["end_to_end_displacement_per_cycle_bl"] = float(self.end_to_end.displacement_mean[0])
-            out["end_to_end_max_abs_alpha_deg"] = float(self.end_to_end.max_abs_alpha_deg[0])
-            out["end_to_end_shape_rms_error_deg"] = float(self.end_to_end.rms_error_deg[0])
+            e = self.end_to_end
+            inside = bool(e.inside_box[0])
+            # Only a gait inside the box is a result; outside it the displacement is not reported.
+            out["end_to_end_displacement_per_cycle_bl"] = float(e.displacement_mean[0]) if inside else None
+            out["end_to_end_inside_box"] = inside
+            out["end_to_end_max_abs_alpha_deg"] = float(e.max_abs_alpha_deg[0])
+            out["end_to_end_joint_limit_tolerance_deg"] = e.tolerance_deg
+            out["end_to_end_shape_rms_error_deg"] = float(e.rms_error_deg[0])
         out["provenance"] = self.attrs
         return out
 
@@ -118,7 +123,9 @@ def run(config: OptimizeConfig) -> OptimizeResult:
         if config.compliance == "rigid":
             raise InputError("--end-to-end needs compliant joints (--compliance spring or cable)")
         e2e = optimize_command_end_to_end(body, medium, joints, synth.commands, order=2, joint_limit=limit,
-                                          steps_per_cycle=config.synthesis.steps_per_cycle, target=optimum.gait)
+                                          steps_per_cycle=config.synthesis.steps_per_cycle, target=optimum.gait,
+                                          verify_cycles=config.synthesis.verify_cycles,
+                                          verify_discard=config.synthesis.discard)
     attrs = provenance(config=config, body=body, medium=medium, joints=joints, frame=body.frame)
     return OptimizeResult(config, optimum, synth, e2e, time.perf_counter() - t0, attrs)
 
@@ -173,8 +180,14 @@ def format_summary(result: OptimizeResult) -> str:
              f"square {d['square_displacement_per_cycle_bl']:.4f}",
              f"command ({d['synthesis_method']}): {d['command_displacement_per_cycle_bl']:.4f} BL/cycle simulated, "
              f"shape RMS error {d['shape_rms_error_deg']:.2f} deg"]
-    if "end_to_end_displacement_per_cycle_bl" in d:
-        lines.append(f"end-to-end route: {d['end_to_end_displacement_per_cycle_bl']:.4f} BL/cycle simulated")
+    if "end_to_end_inside_box" in d:
+        peak = (f"peak |alpha| {d['end_to_end_max_abs_alpha_deg']:.2f} deg (box {result.config.joint_limit_deg:g} "
+                f"+ {d['end_to_end_joint_limit_tolerance_deg']:g} deg), shape RMS error "
+                f"{d['end_to_end_shape_rms_error_deg']:.2f} deg")
+        if d["end_to_end_inside_box"]:
+            lines.append(f"end-to-end route: {d['end_to_end_displacement_per_cycle_bl']:.4f} BL/cycle simulated, {peak}")
+        else:
+            lines.append(f"end-to-end route: no command found inside the joint box; {peak}")
     for name, key in (("emergent", "emergent_fourier_deg"), ("command", "command_fourier_deg")):
         f = d[key]
         lines.append(f"{name} Fourier (deg): constant {np.round(f['constant'], 2).tolist()}")

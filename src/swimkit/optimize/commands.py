@@ -28,7 +28,7 @@ from scipy.optimize import minimize
 
 from ..dynamics.forward import simulate
 from ..dynamics.inverse import spring_inverse
-from ..errors import InputError
+from ..errors import ConvergenceError, InputError
 from ..gaits import FourierGait
 from ..gaits.base import Gait
 from ..geometry.body import Body
@@ -204,6 +204,15 @@ def synthesize_commands(body: Body, medium: Medium, joints: JointModel, target: 
                            elapsed_s=time.perf_counter() - start)
 
 
+#: How far (deg) a realised joint angle may pass the joint limit and still count as inside the
+#: box. The robot's stops are one-sided springs 20 times stiffer than a taut cable
+#: (:data:`swimkit.joints.cable.STOP_STIFFNESS_REL`), so a joint held at a stop deflects slightly:
+#: the learned commands press them by 0.05-0.1 deg. 0.25 deg (4.4e-3 rad, about 4 tau_ref of stop
+#: torque) admits that deflection but not a command that drives the joint into the stop (the
+#: penalised end-to-end route reported 75.3-76.9 deg against 75).
+JOINT_LIMIT_TOLERANCE_DEG = 0.25
+
+
 @dataclass(frozen=True)
 class EndToEndResult:
     """Commands whose coefficients were optimised directly on the simulated displacement.
@@ -215,7 +224,7 @@ class EndToEndResult:
     displacement_mean : array (B,)
         Displacement per kept cycle of the verification run, BL.
     max_abs_alpha_deg : array (B,)
-        Peak |alpha_i| of the realised gait, deg.
+        Peak |alpha_i| of the realised gait over the kept verification cycles, deg.
     rotation : array (B,)
         Net rotation per kept cycle, rad.
     rms_error_deg : array (B,)
@@ -226,6 +235,11 @@ class EndToEndResult:
     evaluations : int
         Batched simulations used.
     elapsed_s : float
+    inside_box : array (B,) of bool
+        Whether the verified gait stays inside the box, ``max_abs_alpha_deg <= joint_limit +
+        tolerance``. A row that is not inside found no command in the box (not even its start).
+    joint_limit_deg, tolerance_deg : float
+        The box and its tolerance (:data:`JOINT_LIMIT_TOLERANCE_DEG`), deg.
     """
 
     commands: list
@@ -236,31 +250,55 @@ class EndToEndResult:
     realised: np.ndarray
     evaluations: int
     elapsed_s: float
+    inside_box: np.ndarray | None = None
+    joint_limit_deg: float = 75.0
+    tolerance_deg: float = JOINT_LIMIT_TOLERANCE_DEG
 
 
 def optimize_command_end_to_end(body: Body, medium: Medium, joints: JointModel, start: list[Gait],
                                 order: int = 3, joint_limit: float = math.radians(75.0), iterations: int = 20,
                                 cycles: int = 3, discard: int = 1, steps_per_cycle: int = 200,
-                                penalty: float = 10.0, verify_cycles: int = 7,
+                                penalty: float = 10.0, verify_cycles: int = 7, verify_discard: int = 2,
                                 target: Gait | None = None, max_rms_deg: float | None = None,
-                                rms_penalty: float = 1000.0) -> EndToEndResult:
-    """Maximise the simulated displacement per cycle over a command correction of ``order``.
+                                rms_penalty: float = 1000.0,
+                                tolerance: float = math.radians(JOINT_LIMIT_TOLERANCE_DEG)) -> EndToEndResult:
+    """Maximise the simulated displacement per cycle over a command correction of ``order``,
+    with the joint box as a hard constraint.
 
     The command is ``start[i] + delta_i(t)`` with ``delta_i`` a Fourier series (constant and
     ``order`` harmonics per joint), for each row i of ``joints`` (e.g. each G) independently
     but in one batched simulation. Objective (BL, to minimise): ``-displacement + penalty *
-    (excess of the peak |alpha| over joint_limit, rad)^2 + penalty * rotation^2``; gradients by
-    forward differences, all perturbations simulated as one batch; L-BFGS-B. With ``target`` and
-    ``max_rms_deg``, ``rms_penalty * (RMS distance from the target beyond max_rms_deg, rad)^2`` is
-    added, so the realised gait stays within that distance of the target. A perturbed command
-    whose simulation does not converge counts as infeasible (objective +1e3), so the optimiser
-    steps away from it; the verified result is always a converged simulation.
+    rotation^2``; with ``target`` and ``max_rms_deg``, ``rms_penalty * (RMS distance from the
+    target beyond max_rms_deg, rad)^2`` is added, so the realised gait stays near the target.
+    Constraint (hard): ``|alpha_i(t)| <= joint_limit + 0.8 tolerance`` at every instant of the
+    kept cycles (SLSQP, one inequality per sample); gradients by forward differences, all
+    perturbations simulated as one batch. A perturbed command whose simulation does not converge
+    (:class:`~swimkit.errors.ConvergenceError`) counts as infeasible (objective +1e3, every
+    constraint violated by 1 rad), so the optimiser steps away from it; any other error
+    propagates.
+
+    The optimiser's last iterate, the best correction inside the box it evaluated and the
+    starting command are verified together by a ``verify_cycles``-cycle simulation
+    (``verify_discard`` cycles dropped); per row the best one (by the objective) inside the box is
+    returned, so the reported gait always satisfies ``max |alpha_i| <= joint_limit + tolerance``
+    unless neither is inside (``inside_box`` False; the one of smaller peak is returned). The
+    tolerance (default :data:`JOINT_LIMIT_TOLERANCE_DEG`) admits the deflection of stiff joint
+    stops; the optimiser keeps 0.2 of it in reserve for the difference between its short runs and
+    the verification run. (Constraining at the limit itself fails: a joint held at a stop hardly
+    moves with the command, so the linearised constraint asks for huge steps.)
     """
     t0 = time.perf_counter()
     nb = joints.batch_size or 1
     if len(start) != nb:
         raise InputError(f"need one starting command per joint-model row ({nb}), got {len(start)}")
     check_int("order", order, 1, 20)
+    check_int("cycles", cycles, 1, 100)
+    check_int("discard", discard, 0, cycles - 1)
+    check_int("verify_cycles", verify_cycles, 1, 100)
+    check_int("verify_discard", verify_discard, 0, verify_cycles - 1)
+    check_positive("joint_limit", joint_limit, "rad")
+    if not (math.isfinite(tolerance) and tolerance >= 0):
+        raise InputError(f"tolerance must be a finite number >= 0 rad, got {tolerance!r}")
     T = start[0].period
     n = steps_per_cycle
     tt = np.arange(n) * T / n
@@ -271,6 +309,9 @@ def optimize_command_end_to_end(body: Body, medium: Medium, joints: JointModel, 
     nx = 2 * basis.shape[1]
     alpha0 = np.stack([g.shape(np.zeros(1))[0] for g in start])
     target_samples = target.shape(np.arange(n + 1) * T / n) if target is not None else None
+    accept = joint_limit + tolerance
+    bound = joint_limit + 0.8 * tolerance
+    n_con = 2 * (n * (cycles - discard) + 1)  # |alpha_i| <= bound at every kept sample, both joints
     counter = {"sims": 0}
 
     def commands_for(X: np.ndarray) -> list[FourierGait]:
@@ -281,8 +322,21 @@ def optimize_command_end_to_end(body: Body, medium: Medium, joints: JointModel, 
             out.append(FourierGait.fit(tt, base[i % nb] + d, max(order, 10), T))
         return out
 
-    def evaluate(X: np.ndarray) -> np.ndarray:
-        """Objective per row of X (B*k, nx) (rows cycle through the joint rows)."""
+    def objective(tr, disc: int) -> np.ndarray:
+        """The objective (to minimise) of each simulated row, with ``disc`` cycles dropped."""
+        out = -tr.displacement_per_cycle(disc)[0] + penalty * tr.rotation_per_cycle(disc) ** 2
+        if target is not None and max_rms_deg is not None:
+            rms = np.radians(_rms_deg(tr.alpha[:, tr.last_cycle()], target_samples[None]))
+            out = out + rms_penalty * np.maximum(rms - math.radians(max_rms_deg), 0.0) ** 2
+        return out
+
+    # The best correction inside the box seen so far, per joint row (the optimiser's last iterate
+    # need not be the best one, nor inside the box).
+    best = {"x": np.zeros((nb, nx)), "f": np.full(nb, np.inf)}
+
+    def evaluate(X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Objective (K,) and constraint values (K, n_con) per row of X (K = nb * k rows, cycling
+        through the joint rows)."""
         k = X.shape[0] // nb
         jm = joints.take(np.tile(np.arange(nb), k))
         cmds = commands_for(X)
@@ -290,44 +344,75 @@ def optimize_command_end_to_end(body: Body, medium: Medium, joints: JointModel, 
         try:
             tr = simulate(body, medium, jm, cmds, cycles=cycles, steps_per_cycle=n,
                           alpha0=np.tile(alpha0, (k, 1)))
-        except Exception:  # noqa: BLE001 - an infeasible region of command space, see docstring
+        except ConvergenceError:  # an infeasible region of command space, see the docstring
             if k == 1:
-                return np.full(X.shape[0], 1e3)
-            return np.concatenate([evaluate(X[i * nb:(i + 1) * nb]) for i in range(k)])
-        d = tr.displacement_per_cycle(discard)[0]
-        peak = np.max(np.abs(tr.alpha[:, n * discard:]), axis=(1, 2))
-        rot = tr.rotation_per_cycle(discard)
-        out = -d + penalty * np.maximum(peak - joint_limit, 0.0) ** 2 + penalty * rot**2
-        if target is not None and max_rms_deg is not None:
-            sl = tr.last_cycle()
-            rms = np.radians(_rms_deg(tr.alpha[:, sl], target_samples[None]))
-            out = out + rms_penalty * np.maximum(rms - math.radians(max_rms_deg), 0.0) ** 2
-        return out
+                return np.full(X.shape[0], 1e3), np.full((X.shape[0], n_con), -1.0)
+            parts = [evaluate(X[i * nb:(i + 1) * nb]) for i in range(k)]
+            return np.concatenate([q[0] for q in parts]), np.concatenate([q[1] for q in parts])
+        out = objective(tr, discard)
+        con = bound - np.abs(tr.alpha[:, n * discard:]).reshape(X.shape[0], -1)
+        for r in np.flatnonzero(np.min(con, axis=1) >= 0):
+            if out[r] < best["f"][r % nb]:
+                best["f"][r % nb], best["x"][r % nb] = out[r], X[r]
+        return out, con
 
     h = 1e-3
+    memo: dict = {}
 
-    def fun_and_grad(xflat: np.ndarray) -> tuple[float, np.ndarray]:
-        X = xflat.reshape(nb, nx)
-        pert = [X]
-        for j in range(nx):
-            Xp = X.copy()
-            Xp[:, j] += h
-            pert.append(Xp)
-        vals = evaluate(np.concatenate(pert)).reshape(nx + 1, nb)
-        grad = ((vals[1:] - vals[0]) / h).T  # (B, nx)
-        return float(np.sum(vals[0])), grad.ravel()
+    def values(xflat: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        key = ("v", xflat.tobytes())
+        if key not in memo:
+            memo[key] = evaluate(xflat.reshape(nb, nx))
+        return memo[key]
 
-    res = minimize(fun_and_grad, np.zeros(nb * nx), jac=True, method="L-BFGS-B",
-                   options={"maxiter": iterations, "maxfun": iterations * 2})
-    X = res.x.reshape(nb, nx)
+    def derivatives(xflat: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Forward differences of the objective (nb * nx,) and of the constraints (nb * n_con, nb * nx)."""
+        key = ("d", xflat.tobytes())
+        if key not in memo:
+            X = xflat.reshape(nb, nx)
+            pert = []
+            for j in range(nx):
+                Xp = X.copy()
+                Xp[:, j] += h
+                pert.append(Xp)
+            obj, con = evaluate(np.concatenate(pert))
+            obj0, con0 = values(xflat)
+            dobj = (obj.reshape(nx, nb) - obj0) / h  # (nx, B)
+            dcon = (con.reshape(nx, nb, n_con) - con0) / h  # (nx, B, n_con)
+            jac = np.zeros((nb, n_con, nb, nx))
+            for i in range(nb):  # row i's constraints depend on row i's correction only
+                jac[i, :, i, :] = dcon[:, i, :].T
+            memo[key] = (dobj.T.ravel(), jac.reshape(nb * n_con, nb * nx))
+        return memo[key]
+
+    res = minimize(lambda x: float(np.sum(values(x)[0])), np.zeros(nb * nx), method="SLSQP",
+                   jac=lambda x: derivatives(x)[0],
+                   constraints=[{"type": "ineq", "fun": lambda x: values(x)[1].ravel(),
+                                 "jac": lambda x: derivatives(x)[1]}],
+                   options={"maxiter": iterations, "ftol": 1e-7})
+    # Verify together, per row: the optimiser's last iterate, the best correction inside the box
+    # it evaluated, and the starting command; keep the best one inside the box.
+    X = np.concatenate([res.x.reshape(nb, nx), best["x"], np.zeros((nb, nx))])
     cmds = commands_for(X)
-    tr = simulate(body, medium, joints, cmds, cycles=verify_cycles, steps_per_cycle=n, alpha0=alpha0)
+    tr = simulate(body, medium, joints.take(np.tile(np.arange(nb), 3)), cmds, cycles=verify_cycles,
+                  steps_per_cycle=n, alpha0=np.tile(alpha0, (3, 1)))
+    counter["sims"] += 1
     sl = tr.last_cycle()
+    disp = tr.displacement_per_cycle(verify_discard)[0]
+    f = objective(tr, verify_discard)
+    peak = np.degrees(np.max(np.abs(tr.alpha[:, n * verify_discard:]), axis=(1, 2)))
+    inside = peak <= math.degrees(accept)
+    pick = np.empty(nb, int)
+    for i in range(nb):
+        rows = np.array([i, nb + i, 2 * nb + i])
+        ok = rows[inside[rows]]
+        pick[i] = ok[np.argmin(f[ok])] if ok.size else rows[np.argmin(peak[rows])]
     if target is not None:
-        rms = _rms_deg(tr.alpha[:, sl], target.shape(tr.t[sl] - tr.t[sl][0])[None])
+        rms = _rms_deg(tr.alpha[pick][:, sl], target.shape(tr.t[sl] - tr.t[sl][0])[None])
     else:
         rms = np.full(nb, np.nan)
-    return EndToEndResult(commands=cmds, displacement_mean=tr.displacement_per_cycle(2)[0],
-                          max_abs_alpha_deg=np.degrees(np.max(np.abs(tr.alpha[:, n * 2:]), axis=(1, 2))),
-                          rotation=tr.rotation_per_cycle(2), rms_error_deg=rms, realised=tr.alpha[:, sl],
-                          evaluations=counter["sims"], elapsed_s=time.perf_counter() - t0)
+    return EndToEndResult(commands=[cmds[k] for k in pick], displacement_mean=disp[pick],
+                          max_abs_alpha_deg=peak[pick], rotation=tr.rotation_per_cycle(verify_discard)[pick],
+                          rms_error_deg=rms, realised=tr.alpha[pick][:, sl], evaluations=counter["sims"],
+                          elapsed_s=time.perf_counter() - t0, inside_box=inside[pick],
+                          joint_limit_deg=math.degrees(joint_limit), tolerance_deg=math.degrees(tolerance))
