@@ -629,6 +629,30 @@ def _join_negative_values(argv: list[str]) -> list[str]:
     return out
 
 
+#: Library parameter names (as :class:`~swimkit.errors.InputError` messages name them) -> the flags
+#: a CLI user typed. Applied to the names an error lists in its ``parameters``.
+PARAMETER_FLAGS = {
+    "medium": "--medium", "drag_ratio": "--drag-ratio", "drag_coefficient": "--drag-coefficient",
+    "link_length": "--link-length", "elements_per_link": "--elements", "compliance": "--compliance",
+    "end_to_end": "--end-to-end", "G": "--G", "stiffness": "--stiffness", "k_skin": "--k-skin",
+    "k_cable": "--k-cable", "slack_ratio": "--slack-ratio", "joint_limit_deg": "--joint-limit",
+    "steps_per_cycle": "--steps-per-cycle", "discard": "--discard", "grid_points": "--grid",
+    "area_method": "--area-method", "amplitude": "--amplitude", "period": "--period", "cycles": "--cycles",
+}
+
+
+def flag_message(exc: InputError) -> str:
+    """The error's message with the library parameters it names replaced by their CLI flags."""
+    import re
+
+    message = str(exc)
+    for name in getattr(exc, "parameters", ()):
+        flag = PARAMETER_FLAGS.get(name)
+        if flag is not None:
+            message = re.sub(rf"(?<![\w-]){re.escape(name)}(?![\w-])", flag, message)
+    return message
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``swimkit`` command; returns the exit code."""
     parser = build_parser()
@@ -636,7 +660,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         return COMMANDS[args.command](args)
     except InputError as exc:
-        print(f"swimkit {args.command}: error: {exc}", file=sys.stderr)
+        print(f"swimkit {args.command}: error: {flag_message(exc)}", file=sys.stderr)
         return EXIT_USAGE
     except SwimkitError as exc:
         print(f"swimkit {args.command}: failed: {exc}", file=sys.stderr)

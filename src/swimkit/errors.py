@@ -11,7 +11,16 @@ class SwimkitError(Exception):
 
 
 class InputError(SwimkitError, ValueError):
-    """A parameter is outside its allowed range; the message names it and the range."""
+    """A parameter is outside its allowed range; the message names it and the range.
+
+    The message names the library's own parameters (``drag_ratio``, ``end_to_end``); ``parameters``
+    lists the names it uses, so that a front end can put its own spelling in their place (the CLI
+    shows its flags, e.g. ``--drag-ratio``).
+    """
+
+    def __init__(self, message: str = "", parameters: str | tuple[str, ...] = ()) -> None:
+        super().__init__(message)
+        self.parameters = (parameters,) if isinstance(parameters, str) else tuple(parameters)
 
 
 class ConvergenceError(SwimkitError, RuntimeError):

@@ -13,7 +13,7 @@ def check_positive(name: str, value: float, unit: str = "") -> float:
     """Return ``value`` as float if it is finite and > 0, else raise :class:`InputError`."""
     v = float(value)
     if not math.isfinite(v) or v <= 0.0:
-        raise InputError(f"{name} must be a finite number > 0{' ' + unit if unit else ''}, got {value!r}")
+        raise InputError(f"{name} must be a finite number > 0{' ' + unit if unit else ''}, got {value!r}", name)
     return v
 
 
@@ -21,7 +21,7 @@ def check_nonnegative(name: str, value: float, unit: str = "") -> float:
     """Return ``value`` as float if it is finite and >= 0, else raise :class:`InputError`."""
     v = float(value)
     if not math.isfinite(v) or v < 0.0:
-        raise InputError(f"{name} must be a finite number >= 0{' ' + unit if unit else ''}, got {value!r}")
+        raise InputError(f"{name} must be a finite number >= 0{' ' + unit if unit else ''}, got {value!r}", name)
     return v
 
 
@@ -34,7 +34,8 @@ def check_range(name: str, value: float, low: float, high: float, unit: str = ""
     if bad:
         lb = "(" if low_open else "["
         rb = ")" if high_open else "]"
-        raise InputError(f"{name} must be in {lb}{low:g}, {high:g}{rb}{' ' + unit if unit else ''}, got {value!r}")
+        raise InputError(f"{name} must be in {lb}{low:g}, {high:g}{rb}{' ' + unit if unit else ''}, got {value!r}",
+                         name)
     return v
 
 
@@ -43,10 +44,10 @@ def check_int(name: str, value: int, low: int, high: int | None = None) -> int:
     try:
         iv = int(value)
     except (TypeError, ValueError):
-        raise InputError(f"{name} must be an integer, got {value!r}") from None
+        raise InputError(f"{name} must be an integer, got {value!r}", name) from None
     if iv != value or iv < low or (high is not None and iv > high):
         hi = "inf" if high is None else str(high)
-        raise InputError(f"{name} must be an integer in [{low}, {hi}], got {value!r}")
+        raise InputError(f"{name} must be an integer in [{low}, {hi}], got {value!r}", name)
     return iv
 
 

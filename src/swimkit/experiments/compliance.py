@@ -99,16 +99,17 @@ class CompliantRunConfig:
         check_positive("period", self.period, "s")
         check_int("cycles", self.cycles, 1, 1000)
         check_int("discard", self.discard, 0, self.cycles - 1)
-        check_int("steps-per-cycle", self.steps_per_cycle, 16, 100000)
+        check_int("steps_per_cycle", self.steps_per_cycle, 16, 100000)
         check_int("grid", self.grid_points, 5, 401)
         if self.joint_limit_deg is not None and not 0 < self.joint_limit_deg < 180:
-            raise InputError(f"joint-limit must be in (0, 180) deg, got {self.joint_limit_deg!r}")
+            raise InputError(f"joint_limit_deg must be in (0, 180) deg, got {self.joint_limit_deg!r}",
+                             "joint_limit_deg")
         if self.stiffness is not None:
             check_positive("stiffness", self.stiffness, "N m/rad")
         if self.k_skin is not None:
-            check_nonnegative("k-skin", self.k_skin, "N m/rad")
+            check_nonnegative("k_skin", self.k_skin, "N m/rad")
         if self.k_cable is not None:
-            check_positive("k-cable", self.k_cable, "N m/rad")
+            check_positive("k_cable", self.k_cable, "N m/rad")
 
     def command(self) -> CircleGait:
         """The commanded circle psi(t)."""

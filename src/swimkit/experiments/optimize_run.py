@@ -46,8 +46,11 @@ class OptimizeConfig:
 
     def __post_init__(self) -> None:
         if self.compliance not in COMPLIANCE:
-            raise InputError(f"compliance must be one of {COMPLIANCE}, got {self.compliance!r}")
+            raise InputError(f"compliance must be one of {COMPLIANCE}, got {self.compliance!r}", "compliance")
         check_nonnegative("G", self.G)
+        if self.end_to_end and self.compliance == "rigid":
+            raise InputError("end_to_end needs compliant joints (compliance 'spring' or 'cable'), got "
+                             "compliance 'rigid'", ("end_to_end", "compliance"))
 
 
 @dataclass(frozen=True)
@@ -120,8 +123,6 @@ def run(config: OptimizeConfig) -> OptimizeResult:
     synth = synthesize_commands(body, medium, joints, optimum.gait, config.synthesis)
     e2e = None
     if config.end_to_end:
-        if config.compliance == "rigid":
-            raise InputError("--end-to-end needs compliant joints (--compliance spring or cable)")
         e2e = optimize_command_end_to_end(body, medium, joints, synth.commands, order=2, joint_limit=limit,
                                           steps_per_cycle=config.synthesis.steps_per_cycle, target=optimum.gait,
                                           verify_cycles=config.synthesis.verify_cycles,

@@ -92,9 +92,9 @@ class PrescribedConfig:
         check_range("period", self.period_s, 0.0, 1e6, "s", low_open=True)
         check_int("cycles", self.cycles, 1, 10**6)
         if self.area_method not in AREA_METHODS:
-            raise InputError(f"area-method must be one of {AREA_METHODS}, got {self.area_method!r}")
-        check_int("grid-points", self.grid_points, 5, 401)
-        check_range("grid-margin", self.grid_margin_deg, 0.0, 90.0, "deg", low_open=True)
+            raise InputError(f"area_method must be one of {AREA_METHODS}, got {self.area_method!r}", "area_method")
+        check_int("grid_points", self.grid_points, 5, 401)
+        check_range("grid_margin_deg", self.grid_margin_deg, 0.0, 90.0, "deg", low_open=True)
 
     @property
     def resolved_area_method(self) -> str:

@@ -53,16 +53,17 @@ class SwimmerConfig:
 
     def __post_init__(self) -> None:
         if self.medium not in MEDIA:
-            raise InputError(f"medium must be one of {MEDIA}, got {self.medium!r}")
+            raise InputError(f"medium must be one of {MEDIA}, got {self.medium!r}", "medium")
         if self.medium != "viscous" and (self.drag_ratio is not None or self.drag_coefficient is not None):
-            raise InputError("--drag-ratio and --drag-coefficient apply only to --medium viscous")
+            raise InputError(f"drag_ratio and drag_coefficient apply only to medium 'viscous' (got medium "
+                             f"{self.medium!r})", ("drag_ratio", "drag_coefficient", "medium"))
         if self.drag_ratio is not None:
-            check_positive("drag-ratio", self.drag_ratio)
+            check_positive("drag_ratio", self.drag_ratio)
         if self.drag_coefficient is not None:
-            check_positive("drag-coefficient", self.drag_coefficient, "N s/m^2")
-        check_positive("link-length", self.link_length, "m")
+            check_positive("drag_coefficient", self.drag_coefficient, "N s/m^2")
+        check_positive("link_length", self.link_length, "m")
         check_positive("diameter", self.diameter, "m")
-        check_int("elements", self.elements_per_link, 1, 10000)
+        check_int("elements_per_link", self.elements_per_link, 1, 10000)
 
     def with_medium(self, medium: str) -> "SwimmerConfig":
         """The same body in another medium (viscous-only options dropped for granular)."""

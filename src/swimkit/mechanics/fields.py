@@ -146,7 +146,8 @@ class ConnectionField:
         def evaluate(alpha: np.ndarray) -> np.ndarray:
             alpha = np.asarray(alpha, float)
             if np.any(alpha < lo - 1e-12) or np.any(alpha > hi + 1e-12):
-                raise InputError("gait leaves the grid of the field; enlarge --range")
+                raise InputError(f"gait leaves the grid of the field (peak |alpha| {np.max(np.abs(alpha)):.4g} rad, "
+                                 f"grid +-{hi:.4g} rad); compute the field on a larger ShapeGrid (half_range)")
             out = [s.ev(alpha[..., 0], alpha[..., 1]) for s in splines]
             return np.stack(out, axis=-1)
 

@@ -78,7 +78,7 @@ class EmergentProblem:
     refine_iterations: int = 25
 
     def __post_init__(self) -> None:
-        check_range("joint-limit", self.joint_limit, 0.0, math.pi, "rad", low_open=True)
+        check_range("joint_limit", self.joint_limit, 0.0, math.pi, "rad", low_open=True)
         check_int("order", self.order, 1, 20)
         check_positive("period", self.period, "s")
         check_int("grid", self.grid_points, 9, 401)
