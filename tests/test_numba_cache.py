@@ -131,3 +131,25 @@ def test_granular_balance_runs_when_no_cache_location_is_writable(tmp_path):
     assert len(out["runtime_warnings"]) == 1, out["runtime_warnings"]
     assert "compiled again in every session" in out["runtime_warnings"][0]
     assert len(out["xi"]) == 3 and all(math.isfinite(v) for v in out["xi"])  # a body velocity was computed
+
+
+def test_stale_kernel_cache_is_dropped_when_a_kernel_source_changes(tmp_path):
+    # numba checks a cached function against its own file only; an edit of another kernel module
+    # must invalidate every cached kernel (else stale inlined code runs).
+    from swimkit._numba_cache import FINGERPRINT, drop_stale_kernel_cache
+
+    kdir = tmp_path / "kernels"
+    (kdir / "__pycache__").mkdir(parents=True)
+    (kdir / "laws.py").write_text("A = 1\n")
+    (kdir / "stepper.py").write_text("B = 2\n")
+    old = kdir / "__pycache__" / "stepper.run-1.py311.nbi"
+    old.write_text("x")
+    assert drop_stale_kernel_cache(kdir)  # no fingerprint yet: unknown caches are dropped
+    assert not old.exists() and (kdir / "__pycache__" / FINGERPRINT).exists()
+    kept = kdir / "__pycache__" / "stepper.run-1.py311.nbc"
+    kept.write_text("y")
+    assert not drop_stale_kernel_cache(kdir)  # sources unchanged: caches kept
+    assert kept.exists()
+    (kdir / "laws.py").write_text("A = 3\n")  # an edit of another module
+    assert drop_stale_kernel_cache(kdir)
+    assert not kept.exists()

@@ -15,6 +15,7 @@ its configuration.
 
 from __future__ import annotations
 
+import hashlib
 import importlib.util
 import os
 import sys
@@ -58,6 +59,43 @@ def user_cache_dir() -> Path:
     return Path(os.getenv("XDG_CACHE_HOME", os.path.expanduser("~/.cache"))) / "numba"
 
 
+#: Name of the fingerprint file of the kernel sources, kept beside numba's cache files.
+FINGERPRINT = "swimkit-kernels.sha1"
+
+
+def drop_stale_kernel_cache(kernel_dir: Path) -> bool:
+    """Delete numba's cache files of the kernels when any kernel source changed since they were
+    written.
+
+    numba validates a cached function against its own source file only, not against the kernel
+    modules it calls (and inlines); after an edit of, say, ``laws.py`` the cached ``stepper.py``
+    code would still hold the old law (or crash on a changed bundle). A SHA-1 of every
+    ``kernel_dir/*.py`` is kept in ``__pycache__/swimkit-kernels.sha1``; when it differs, the
+    ``*.nbi``/``*.nbc`` files there are removed (numba then recompiles). Returns True if it dropped
+    them. An installed release writes all files at once, so this matters for editable installs.
+    """
+    digest = hashlib.sha1()
+    for path in sorted(kernel_dir.glob("*.py")):
+        digest.update(path.name.encode())
+        digest.update(path.read_bytes())
+    stamp = digest.hexdigest()
+    cache = kernel_dir / "__pycache__"
+    marker = cache / FINGERPRINT
+    try:
+        if marker.read_text() == stamp:
+            return False
+    except OSError:
+        pass
+    try:
+        cache.mkdir(exist_ok=True)
+        for stale in list(cache.glob("*.nbi")) + list(cache.glob("*.nbc")):
+            stale.unlink()
+        marker.write_text(stamp)
+    except OSError:
+        return False
+    return True
+
+
 def configure(is_writable: Callable[[Path], bool] | None = None) -> str | None:
     """Make sure numba has a writable cache directory for swimkit's kernels.
 
@@ -81,6 +119,8 @@ def configure(is_writable: Callable[[Path], bool] | None = None) -> str | None:
         return None  # set by a .numba_config.yaml or by the user after importing numba
     in_tree = kernels_cache_dir()
     if in_tree is not None and probe(in_tree):
+        if is_writable is None:
+            drop_stale_kernel_cache(in_tree.parent)
         return None
     user = user_cache_dir()
     if probe(user):
