@@ -1,6 +1,6 @@
 """Inverse dynamics: the command psi(t) that makes a compliant swimmer realise a desired gait.
 
-For series springs the map is pointwise (``shared/design/physics.md`` section 5): the joint
+For series springs the map is pointwise (``docs/model.md`` section 5): the joint
 balance ``K(alpha) (psi - alpha) = tau_env(alpha, alpha_dot)`` gives
 
     psi = alpha* + K(alpha*)^-1 tau_env(alpha*, alpha_dot*)

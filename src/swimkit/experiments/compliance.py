@@ -39,7 +39,7 @@ from .swimmer import SwimmerConfig
 
 COMPLIANCE = ("rigid", "spring", "cable")
 
-#: The paper's G values (section 7 of physics.md).
+#: The paper's G values (docs/model.md section 7).
 PAPER_G = (0.0, 0.25, 0.5, 0.75, 1.0, 1.25)
 
 #: Value of the ``swimkit_format`` attribute of a compliance study file.

@@ -1,7 +1,7 @@
 """The planar link chain: geometry of the swimmer's body and its element discretisation.
 
-Conventions (``shared/design/physics.md`` section 1)
-----------------------------------------------------
+Conventions (``docs/model.md`` section 1)
+-----------------------------------------
 * ``n_links`` rigid links of equal length; link 1 is the head. Joint i sits between link i and
   link i + 1 and its angle ``alpha_i`` is the rotation of link i + 1 relative to link i
   (counter-clockwise positive, rad).

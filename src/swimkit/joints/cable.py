@@ -15,7 +15,7 @@ which bound the joint to the compliant region ``[alpha_min(psi), alpha_max(psi)]
     alpha_min = psi  if psi >= gamma  else  min(A_psi, gamma) - c (gamma - psi)
     alpha_max = psi  if psi <= -gamma else -min(A_psi, gamma) + c (gamma + psi)
 
-with the slack ratio ``c = l0 / r``. Reading (``shared/design/physics.md`` section 4): the cable
+with the slack ratio ``c = l0 / r``. Reading (``docs/model.md`` section 4): the cable
 set to its exact length is the one that drives the joint toward ``psi``; G = 0 is rigid (both
 cables exact), G = 0.5 directionally compliant, G = 1 bidirectionally compliant.
 
@@ -38,7 +38,7 @@ from ..validation import check_nonnegative, check_positive
 from ..kernels.bundles import JOINT_CABLE, JointSpec
 from .base import JointModel, compiled_torque, torque_scale
 
-#: Defaults in units of the medium's torque scale tau_ref = C_S L^2 (physics.md section 4).
+#: Defaults in units of the medium's torque scale tau_ref = C_S L^2 (docs/model.md section 4).
 DEFAULT_K_SKIN_REL = 0.05
 DEFAULT_K_CABLE_REL = 50.0
 DEFAULT_SLACK_RATIO = 1.5

@@ -8,7 +8,7 @@ swimkit keeps ``psi`` for the commanded joint angles),
 
 and ``f = -F_par sgn(v.t) t - F_perp sgn(v.n) n`` (Maladen, Ding, Li & Goldman, Science 325, 314,
 2009). The law does not depend on speed, which leaves a free joint's speed undetermined; it is
-regularised (``shared/design/physics.md`` section 2) by multiplying the force by
+regularised (``docs/model.md`` section 2) by multiplying the force by
 ``|v| / sqrt(|v|^2 + v0^2)`` with a creep speed ``v0``. Results converge as ``v0 -> 0``.
 
 In (t, n) components ``a = v.t``, ``b = v.n``, ``rho = |v|``, ``s = sqrt(rho^2 + v0^2)``,

@@ -38,7 +38,7 @@ def plastic_spheres_6mm() -> GranularMedium:
     No RFT coefficients are published for it, so they are chosen as follows.
 
     * ``C_F / C_S = 0.3`` and ``gamma0 = 20 deg``: the shape of the Maladen et al. (2009) law with
-      the ratio and angle of ``shared/design/physics.md`` section 4's prototype; they give a drag
+      the ratio and angle of the design prototype (``docs/model.md`` section 2); they give a drag
       anisotropy ``F_perp(90 deg) / F_par(0 deg) = (cos(20 deg) + 0.3) / 0.3 = 4.13`` (at
       ``psi = 90 deg``, ``tan(beta0) = cot(gamma0)`` so ``sin(beta0) = cos(gamma0)``). Evidence
       (``docs/media.md``): the only measured anisotropy of plastic grains found, Pal & Kudrolli

@@ -1,5 +1,5 @@
 """Command synthesis: the motor command psi(t) that makes a compliant swimmer realise a target
-emergent gait alpha*(t) (paper Fig. OptiFlow, step 2; physics.md section 5).
+emergent gait alpha*(t) (paper Fig. OptiFlow, step 2; docs/model.md section 5).
 
 * Series springs: pointwise inverse dynamics (:func:`swimkit.dynamics.inverse.spring_inverse`),
   fitted by the 10th-order Fourier command.

@@ -1,5 +1,5 @@
 """Optimal emergent gait: the shape loop of maximal forward displacement per cycle inside the
-joint box ``|alpha_i| <= joint_limit`` (paper Fig. OptiFlow, step 1; physics.md section 6).
+joint box ``|alpha_i| <= joint_limit`` (paper Fig. OptiFlow, step 1; docs/model.md section 6).
 
 The gait is a Fourier series with a constant term (order configurable). Two stages:
 
