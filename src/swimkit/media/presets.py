@@ -56,7 +56,8 @@ def plastic_spheres_6mm() -> GranularMedium:
       ``sigma ~ alpha rho_b g z`` with ``alpha ~ 5`` for a cylinder moved sideways; with
       bulk density ``rho_b ~ 600 kg/m^3`` (plastic of ~1000 kg/m^3 at packing 0.6) and centre-line
       depth ``z = 0.0475 m`` this is ~1.4 kPa, times the 0.075 m body diameter, ~100 N/m. It
-      makes the torque scale ``C_S L^2 = 1 N m`` for 10 cm links, comparable to the robot's
+      makes ``C_S L^2 = 1 N m`` for 10 cm links (the torque scale used, ``(C_S + C_F) L^2``, is 1.3 N m),
+      comparable to the robot's
       servo (DYNAMIXEL 2XL430, ~1.4 N m stall torque), as it must be for a robot that swims.
     * ``v0 = 1e-4 m/s``: creep speed, 1/600 of a joint-tip speed of the paper's circle gait
       (A = 60 deg, T = 10 s: 0.066 m/s); results converge as it shrinks (tested).
