@@ -74,18 +74,18 @@ def test_viscous_drag_values():
     np.testing.assert_allclose(m.force(np.array([0.0, 0.1]), t), [0.0, -0.6])
 
 
-@pytest.mark.parametrize("psi_deg", [0.0, 30.0, 45.0, 90.0])
-def test_granular_matches_maladen_formula(psi_deg):
-    # reference: Maladen et al., Science 325, 314 (2009): F_perp = C_S sin(beta0) + C_F sin(psi),
-    # F_par = C_F cos(psi), tan(beta0) = cot(gamma0) sin(psi); here at |v| >> v0 (1e-6 m/s),
+@pytest.mark.parametrize("chi_deg", [0.0, 30.0, 45.0, 90.0])
+def test_granular_matches_maladen_formula(chi_deg):
+    # reference: Maladen et al., Science 325, 314 (2009): F_perp = C_S sin(beta0) + C_F sin(chi),
+    # F_par = C_F cos(chi), tan(beta0) = cot(gamma0) sin(chi); here at |v| >> v0 (1e-6 m/s),
     # so the creep factor |v| / sqrt(|v|^2 + v0^2) is 1 to 5e-11.
     m = GranularMedium(C_S=100.0, C_F=30.0, gamma0=math.radians(20.0), v0=1e-6)
-    psi = math.radians(psi_deg)
-    v = 0.1 * np.array([math.cos(psi), math.sin(psi)])
+    chi = math.radians(chi_deg)  # the attack angle (psi is the command)
+    v = 0.1 * np.array([math.cos(chi), math.sin(chi)])
     f = m.force(v, np.array([1.0, 0.0]))
-    beta0 = math.atan(math.sin(psi) / math.tan(math.radians(20.0)))
-    np.testing.assert_allclose(-f[0], 30.0 * math.cos(psi), atol=1e-7)
-    np.testing.assert_allclose(-f[1], 100.0 * math.sin(beta0) + 30.0 * math.sin(psi), atol=1e-7)
+    beta0 = math.atan(math.sin(chi) / math.tan(math.radians(20.0)))
+    np.testing.assert_allclose(-f[0], 30.0 * math.cos(chi), atol=1e-7)
+    np.testing.assert_allclose(-f[1], 100.0 * math.sin(beta0) + 30.0 * math.sin(chi), atol=1e-7)
 
 
 def test_granular_is_rate_independent_beyond_creep_speed():

@@ -40,13 +40,13 @@ def plastic_spheres_6mm() -> GranularMedium:
     * ``C_F / C_S = 0.3`` and ``gamma0 = 20 deg``: the shape of the Maladen et al. (2009) law with
       the ratio and angle of the design prototype (``docs/model.md`` section 2); they give a drag
       anisotropy ``F_perp(90 deg) / F_par(0 deg) = (cos(20 deg) + 0.3) / 0.3 = 4.13`` (at
-      ``psi = 90 deg``, ``tan(beta0) = cot(gamma0)`` so ``sin(beta0) = cos(gamma0)``). Evidence
+      ``chi = 90 deg``, ``tan(beta0) = cot(gamma0)`` so ``sin(beta0) = cos(gamma0)``). Evidence
       (``docs/media.md``): the only measured anisotropy of plastic grains found, Pal & Kudrolli
       (2021), is 2.6 to 4.5 for polystyrene grains (water-saturated, cylinder ``L/D = 40``, slow to
       faster drag), which brackets 4.13 (presets ``polystyrene-saturated-pal2021-slow``/``-fast``).
       The Maladen et al. (2009) fitted values of ``C_S, C_F, gamma0`` for glass beads were not
       found in the sources searched, so they are not used here. In this law the lift-like force
-      (normal to the velocity) is ``C_S sin(beta0) cos(psi)``, largest at ``psi = 30.3 deg`` for
+      (normal to the velocity) is ``C_S sin(beta0) cos(chi)``, largest at ``chi = 30.3 deg`` for
       ``gamma0 = 20 deg``; Zuniga et al. (2024, arXiv:2402.04271) report a maximum near 35 deg
       for a cylinder dragged in a granular medium, which in this law would mean
       ``gamma0 ~ 29 deg``. Not adopted: one angle from another medium, and other modules rely
@@ -78,7 +78,7 @@ PAL_KUDROLLI_2021 = ("A. Pal and A. Kudrolli, 'Drag anisotropy of cylindrical so
 def _friction_ratio_for_anisotropy(anisotropy: float, gamma0: float) -> float:
     """``C_F / C_S`` that gives ``F_perp(90 deg) / F_par(0 deg) = anisotropy`` (with ``C_L = 0``).
 
-    At ``psi = 90 deg`` the law gives ``tan(beta0) = cot(gamma0)``, so ``sin(beta0) = cos(gamma0)``
+    At ``chi = 90 deg`` the law gives ``tan(beta0) = cot(gamma0)``, so ``sin(beta0) = cos(gamma0)``
     and ``F_perp(90) / F_par(0) = (cos(gamma0) C_S + C_F) / C_F = 1 + cos(gamma0) / (C_F / C_S)``.
     """
     if anisotropy <= 1.0:
