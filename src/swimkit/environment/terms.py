@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import InputError
-from ..kernels.bundles import TERM_PARAMS, TERM_TETHER, TERM_WORLD_FORCE, TermSpec
+from ..kernels.bundles import TERM_PARAMS, TERM_TETHER, TERM_WORLD_FORCE, TermSpec, kernel_array
 from ..validation import check_nonnegative
 
 
@@ -66,11 +66,11 @@ class CompiledTerm(ForceTerm):
         from ..kernels.batch import terms_batch
 
         spec = pack_terms([self])
-        g = np.ascontiguousarray(np.atleast_2d(g), dtype=float)
-        alpha = np.ascontiguousarray(np.atleast_2d(alpha), dtype=float)
-        q = np.ascontiguousarray(np.atleast_2d(q), dtype=float)
+        g = kernel_array(np.atleast_2d(g))
+        alpha = kernel_array(np.atleast_2d(alpha))
+        q = kernel_array(np.atleast_2d(q))
         m, npar = q.shape
-        t = np.ascontiguousarray(np.broadcast_to(np.asarray(t, float), (m,)))
+        t = kernel_array(np.broadcast_to(np.asarray(t, float), (m,)))
         value, jq, jg = np.empty((m, npar)), np.empty((m, npar, npar)), np.empty((m, npar, 3))
         terms_batch(spec, body.kernel_spec(), g, alpha, q, t, value, jq, jg)
         return value, jq, jg

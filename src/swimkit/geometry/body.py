@@ -34,7 +34,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..kernels.batch import geometry_batch
-from ..kernels.bundles import FRAME_AVERAGE, FRAME_MIDDLE, BodySpec
+from ..kernels.bundles import FRAME_AVERAGE, FRAME_MIDDLE, BodySpec, kernel_array
 from ..validation import check_int, check_positive
 
 FRAMES = ("average", "middle")
@@ -185,7 +185,7 @@ def body_geometry(body: Body, alpha: np.ndarray) -> BodyGeometry:
     alpha = np.asarray(alpha, float)
     if alpha.shape[-1] != body.n_joints:
         raise InputError(f"alpha must have {body.n_joints} joint angles in its last axis, got shape {alpha.shape}")
-    flat = np.ascontiguousarray(alpha.reshape(-1, body.n_joints))
+    flat = kernel_array(alpha.reshape(-1, body.n_joints))
     m, ne, npar = flat.shape[0], body.n_elements, 3 + body.n_joints
     pos, tan = np.empty((m, ne, 2)), np.empty((m, ne, 2))
     jac = np.empty((m, ne, 2, npar))

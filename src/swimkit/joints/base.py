@@ -58,6 +58,7 @@ def compiled_torque(spec, batch_size: int | None, alpha: np.ndarray, psi: np.nda
     batch axis; otherwise every state uses row 0.
     """
     from ..kernels.batch import joint_law_batch
+    from ..kernels.bundles import kernel_array
 
     alpha, psi = np.broadcast_arrays(np.asarray(alpha, float), np.asarray(psi, float))
     nj = alpha.shape[-1]
@@ -68,11 +69,11 @@ def compiled_torque(spec, batch_size: int | None, alpha: np.ndarray, psi: np.nda
         if len(lead) == 0 or lead[0] != batch_size:
             raise ValueError(f"a model batched over {batch_size} rows needs states with that leading axis, got {lead}")
         rows = np.broadcast_to(np.arange(batch_size).reshape((batch_size,) + (1,) * (len(lead) - 1)), lead)
-    flat_a = np.ascontiguousarray(alpha.reshape(-1, nj))
-    flat_p = np.ascontiguousarray(psi.reshape(-1, nj))
+    flat_a = kernel_array(alpha.reshape(-1, nj))
+    flat_p = kernel_array(psi.reshape(-1, nj))
     tau = np.empty(flat_a.shape)
     kmat = np.empty(flat_a.shape + (nj,))
-    joint_law_batch(spec, np.ascontiguousarray(rows.reshape(-1), dtype=np.int64), flat_a, flat_p, tau, kmat)
+    joint_law_batch(spec, kernel_array(np.reshape(rows, -1), np.int64), flat_a, flat_p, tau, kmat)
     return tau.reshape(lead + (nj,)), kmat.reshape(lead + (nj, nj))
 
 

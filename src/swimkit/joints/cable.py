@@ -35,7 +35,7 @@ from ..errors import InputError
 from ..gaits.base import Gait
 from ..media.base import Medium
 from ..validation import check_nonnegative, check_positive
-from ..kernels.bundles import JOINT_CABLE, JointSpec
+from ..kernels.bundles import JOINT_CABLE, JointSpec, kernel_array
 from .base import JointModel, compiled_torque, torque_scale
 
 #: Defaults in units of the medium's torque scale tau_ref = C_S L^2 (physics.md section 4).
@@ -172,10 +172,10 @@ class CableJoints(JointModel):
             G = np.full(lead, float(self.G))
         else:
             G = np.broadcast_to(self.G.reshape((self.batch_size,) + (1,) * (len(lead) - 1)), lead)
-        amp = np.ascontiguousarray(np.broadcast_to(self.amplitude, (nj,)), dtype=float)
-        flat = np.ascontiguousarray(psi.reshape(-1, nj))
+        amp = kernel_array(np.broadcast_to(self.amplitude, (nj,)))
+        flat = kernel_array(psi.reshape(-1, nj))
         lo, hi = np.empty(flat.shape), np.empty(flat.shape)
-        cable_region_batch(np.ascontiguousarray(G, dtype=float).reshape(-1), amp, float(self.slack_ratio), flat, lo, hi)
+        cable_region_batch(kernel_array(np.reshape(G, -1)), amp, float(self.slack_ratio), flat, lo, hi)
         return lo.reshape(psi.shape), hi.reshape(psi.shape)
 
     def bound_inverse(self, alpha: np.ndarray, alpha_dot: np.ndarray) -> np.ndarray:
@@ -195,8 +195,8 @@ class CableJoints(JointModel):
 
     def kernel_spec(self, batch: int, n_joints: int) -> JointSpec:
         """The compiled law's bundle for ``batch`` rows."""
-        G = np.ascontiguousarray(np.broadcast_to(self.G, (batch,)), dtype=float)
-        amp = np.ascontiguousarray(np.broadcast_to(self.amplitude, (n_joints,)), dtype=float)
+        G = kernel_array(np.broadcast_to(self.G, (batch,)))
+        amp = kernel_array(np.broadcast_to(self.amplitude, (n_joints,)))
         stop = 0.0 if self.joint_limit is None else float(self.joint_limit)
         return JointSpec(JOINT_CABLE, np.zeros((1, n_joints, n_joints)), G, amp, float(self.k_skin),
                          float(self.k_cable), float(self.slack_ratio), stop, float(self.stop_stiffness))

@@ -9,7 +9,7 @@ from typing import Callable
 import numpy as np
 
 from ..errors import InputError
-from ..kernels.bundles import JOINT_SPRING, JointSpec
+from ..kernels.bundles import JOINT_SPRING, JointSpec, kernel_array
 from .base import JointModel, compiled_torque
 
 
@@ -74,7 +74,7 @@ class LinearSpring(JointModel):
 
     def kernel_spec(self, batch: int, n_joints: int) -> JointSpec:
         """The compiled law's bundle for ``batch`` rows."""
-        K = np.ascontiguousarray(np.broadcast_to(self.K, (batch, n_joints, n_joints)), dtype=float)
+        K = kernel_array(np.broadcast_to(self.K, (batch, n_joints, n_joints)))
         return JointSpec(JOINT_SPRING, K, np.zeros(batch), np.ones(n_joints), 0.0, 0.0, 1.0, 0.0, 0.0)
 
     def torque(self, alpha: np.ndarray, psi: np.ndarray) -> np.ndarray:

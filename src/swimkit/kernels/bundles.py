@@ -107,6 +107,14 @@ class Settings(NamedTuple):
     guide_drag_ratio: float
 
 
+def kernel_array(a, dtype=np.float64) -> np.ndarray:
+    """``a`` as the kernels' one array type: C-contiguous, writable, of ``dtype`` (a copy when
+    needed). A read-only or strided array is another type to numba, so another compiled
+    specialisation of every kernel it reaches (compiled or loaded from the cache once more)."""
+    a = np.ascontiguousarray(a, dtype=dtype)
+    return a if a.flags.writeable else a.copy()
+
+
 def no_terms() -> TermSpec:
     """An empty list of force terms."""
     return TermSpec(np.zeros(0, dtype=np.int64), np.zeros((0, TERM_PARAMS)))

@@ -139,10 +139,11 @@ def assemble_from_tn(ft: np.ndarray, fn: np.ndarray, jtn: np.ndarray, t: np.ndar
 def compiled_law_tn(spec, a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, ...]:
     """``(f_t, f_n, j_tt, j_tn, j_nt, j_nn)`` of a compiled law (``spec``) at (a, b) of any shape."""
     from ..kernels.batch import medium_law_batch
+    from ..kernels.bundles import kernel_array
 
     a, b = np.broadcast_arrays(np.asarray(a, float), np.asarray(b, float))
     out = np.empty((6, a.size))
-    medium_law_batch(spec, 1.0, np.ascontiguousarray(a).ravel(), np.ascontiguousarray(b).ravel(), out)
+    medium_law_batch(spec, 1.0, kernel_array(np.reshape(a, -1)), kernel_array(np.reshape(b, -1)), out)
     return tuple(out[i].reshape(a.shape) for i in range(6))
 
 

@@ -87,7 +87,7 @@ class GranularMedium(Medium):
     def kernel_spec(self) -> MediumSpec:
         """The compiled law's bundle: (C_S, C_F, cot gamma0, C_L, v0)."""
         return MediumSpec(MEDIUM_GRANULAR, np.array([self.C_S, self.C_F, 1.0 / math.tan(self.gamma0), self.C_L,
-                                                     self.v0]))
+                                                     self.v0], dtype=np.float64))
 
     def force_and_jacobian(self, v: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         return cartesian_from_tn(self, v, t)

@@ -44,7 +44,8 @@ class ViscousMedium(Medium):
 
     def kernel_spec(self) -> MediumSpec:
         """The compiled law's bundle: (c_par, c_perp)."""
-        return MediumSpec(MEDIUM_VISCOUS, np.array([self.drag_coefficient, self.drag_coefficient * self.drag_ratio]))
+        return MediumSpec(MEDIUM_VISCOUS, np.array([self.drag_coefficient, self.drag_coefficient * self.drag_ratio],
+                                                   dtype=np.float64))
 
     def force_and_jacobian(self, v: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         return cartesian_from_tn(self, v, t)
