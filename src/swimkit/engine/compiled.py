@@ -7,6 +7,7 @@ unconverged or non-finite is returned.
 
 from __future__ import annotations
 
+import threading
 from concurrent.futures import ThreadPoolExecutor
 from typing import Callable
 
@@ -16,19 +17,51 @@ from ..errors import ConvergenceError
 from ..kernels import batch, bundles, stepper
 from .settings import SolverSettings
 
+_POOL: ThreadPoolExecutor | None = None
+_POOL_LOCK = threading.Lock()
 
-def split(fn: Callable[[int, int], None], n: int, threads: int) -> None:
-    """Call ``fn(b0, b1)`` over ``threads`` contiguous ranges covering ``0..n`` (in threads)."""
-    if threads <= 1 or n <= 1:
-        fn(0, n)
+
+def _pool(threads: int) -> ThreadPoolExecutor:
+    """One pool of worker threads, kept across calls (grown when more threads are asked for)."""
+    global _POOL
+    with _POOL_LOCK:
+        if _POOL is None or _POOL._max_workers < threads:
+            if _POOL is not None:
+                _POOL.shutdown(wait=False)
+            _POOL = ThreadPoolExecutor(threads, thread_name_prefix="swimkit")
+        return _POOL
+
+
+def split(fn: Callable[[int, int], None], n: int, threads: int, pieces: int | None = None) -> None:
+    """Call ``fn(b0, b1)`` over ``pieces`` contiguous ranges covering ``0..n`` (default one per
+    thread), in order; with ``threads`` > 1 that many threads take the next range as they finish
+    one (the kernels release the GIL). The ranges depend on ``pieces`` only, never on which thread
+    runs them."""
+    pieces = max(1, min(n, threads if pieces is None else pieces))
+    bounds = np.linspace(0, n, pieces + 1).round().astype(int)
+    ranges = [(int(bounds[i]), int(bounds[i + 1])) for i in range(pieces) if bounds[i + 1] > bounds[i]]
+    threads = min(threads, len(ranges))
+    if threads <= 1:
+        for b0, b1 in ranges:
+            fn(b0, b1)
         return
-    bounds = np.linspace(0, n, threads + 1).round().astype(int)
-    with ThreadPoolExecutor(threads) as pool:
-        list(pool.map(lambda i: fn(int(bounds[i]), int(bounds[i + 1])), range(threads)))
+    todo = iter(ranges)
+    lock = threading.Lock()
+
+    def worker() -> None:
+        while True:
+            with lock:
+                piece = next(todo, None)
+            if piece is None:
+                return
+            fn(*piece)
+
+    futures = [_pool(threads).submit(worker) for _ in range(threads)]
+    for f in futures:
+        f.result()
 
 
-def _c(a: np.ndarray) -> np.ndarray:
-    return np.ascontiguousarray(a, dtype=float)
+_c = bundles.kernel_array
 
 
 def body_velocities(body_spec, medium_spec, alphas: np.ndarray, alpha_dots: np.ndarray, scale: np.ndarray,
@@ -52,6 +85,37 @@ def body_velocities(body_spec, medium_spec, alphas: np.ndarray, alpha_dots: np.n
         worst = float(np.max(norms[bad])) if bad.size else float("nan")
         raise ConvergenceError(f"{what}: Newton did not converge in {settings.max_iter} iterations for {bad.size} "
                                f"of {m} states (worst scaled residual {worst:.3g}, tolerance {settings.tol:g})")
+    return xis
+
+
+def connection_probes(body_spec, medium_spec, shapes: np.ndarray, alpha_dots: np.ndarray, prev: np.ndarray,
+                      pieces: int, scale: np.ndarray, settings: SolverSettings, what: str) -> np.ndarray:
+    """Body velocities (M, D, 3) at shapes (M, nj) moving with each of D shape velocities (D, nj).
+
+    Shape m is first tried from the solutions at shape ``prev[m]`` (M,) (< m, or -1: none) when
+    both lie in the same of ``pieces`` contiguous ranges of shapes (the ranges, not the threads,
+    fix the warm starts: the result does not depend on the number of threads).
+    """
+    shapes, alpha_dots = _c(shapes), _c(alpha_dots)
+    m, nj = shapes.shape
+    nd = alpha_dots.shape[0]
+    prev = _c(prev, np.int64)
+    xis = np.empty((m, nd, 3))
+    status = np.zeros((m, nd), dtype=np.int64)
+    norms = np.zeros((m, nd))
+    full = np.concatenate([np.asarray(scale, float), np.ones(nj)])
+    joints = _no_joints(m, nj)
+    terms = bundles.no_terms()
+    ks = settings.kernel()
+    split(lambda b0, b1: stepper.connection_probes(b0, b1, shapes, alpha_dots, prev, xis, full, body_spec,
+                                                   medium_spec, joints, terms, ks, status, norms),
+          m, settings.n_threads(max(1, pieces)), pieces)
+    bad = status != bundles.OK
+    if np.any(bad) or not np.all(np.isfinite(xis)):
+        worst = float(np.max(norms[bad])) if np.any(bad) else float("nan")
+        raise ConvergenceError(f"{what}: Newton did not converge in {settings.max_iter} iterations for "
+                               f"{int(np.sum(bad))} of {m * nd} states (worst scaled residual {worst:.3g}, "
+                               f"tolerance {settings.tol:g})")
     return xis
 
 
@@ -136,7 +200,7 @@ def integrate(body_spec, medium_spec, joint_spec, term_spec, t: np.ndarray, alph
             fn = (lambda b0, b1, k=k, k1=k1: stepper.run_compliant(
                 b0, b1, k, k1, method == "bdf2", h, t, alpha, qs, pose, psi, psi_dot0, sc0, scale, body_spec,
                 medium_spec, joint_spec, term_spec, ks, status, fail_step, fail_norm))
-        split(fn, nb, threads)
+        split(fn, nb, threads, nb)  # one row a piece: rows are independent, threads balance
         _check(status, fail_step, fail_norm, n, settings, "rigid-joint balance" if rigid else "compliant balance step")
         if progress is not None:
             for s in range(k + 1, k1 + 1):

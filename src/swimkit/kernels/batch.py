@@ -20,8 +20,10 @@ from .terms import add_terms
 @njit(cache=True, nogil=True)
 def geometry_batch(alphas, body, pos, tan, jac, backbone, frame_pose):
     """Chain geometry of shapes (M, nj) into (M, E, 2), (M, E, 2), (M, E, 2, P), (M, N + 1, 2), (M, 3)."""
+    ws = workspace(body, 1.0)
     for m in range(alphas.shape[0]):
-        chain_geometry(alphas[m], body, pos[m], tan[m], jac[m], backbone[m], frame_pose[m])
+        chain_geometry(alphas[m], body, ws.chain, ws.dchain, pos[m], tan[m], backbone[m], frame_pose[m], ws.gt, ws.gn,
+                       ws.gtT, ws.gnT, jac[m], True)
 
 
 @njit(cache=True)
@@ -56,19 +58,19 @@ def cable_region_batch(G, amplitude, slack_ratio, psi, lo, hi):
 def terms_batch(terms, body, g, alpha, q, t, value, jq, jg):
     """Force terms at poses (M, 3), shapes (M, nj), velocities (M, P), times (M,): value (M, P),
     jq (M, P, P), jg (M, P, 3)."""
-    ws = workspace(body)
+    ws = workspace(body, 1.0)
     for m in range(alpha.shape[0]):
         set_geometry(body, alpha[m], ws)
         value[m] = 0.0
         jq[m] = 0.0
         jg[m] = 0.0
-        add_terms(terms, g[m], ws.pos, ws.jac, ws.ds, q[m], t[m], value[m], jq[m], jg[m])
+        add_terms(terms.kinds, terms.params, g[m], ws.pos, ws.ds, q[m], t[m], value[m], jq[m], jg[m])
 
 
 @njit(cache=True, nogil=True)
 def generalised_force_batch(b0, b1, body, medium, alphas, qs, phi, dphi, diss, want_jac):
     """The medium's generalised force (M, P), its Jacobian (M, P, P) and dissipation (M,)."""
-    ws = workspace(body)
+    ws = workspace(body, 1.0)
     for m in range(b0, b1):
         set_geometry(body, alphas[m], ws)
         diss[m] = generalised_force(ws.gt, ws.gn, ws.ds, medium, 1.0, qs[m], phi[m], dphi[m], want_jac)
@@ -80,7 +82,7 @@ def linear_connection(b0, b1, body, medium, alphas, A, status):
     ``M = dPhi/dq`` at each shape; status 1 where ``M_xixi`` is singular."""
     nj = alphas.shape[1]
     npar = 3 + nj
-    ws = workspace(body)
+    ws = workspace(body, 1.0)
     q = np.zeros(npar)
     M3 = np.empty((3, 3))
     col = np.empty(3)
@@ -97,7 +99,7 @@ def linear_connection(b0, b1, body, medium, alphas, A, status):
         for j in range(nj):
             for i in range(3):
                 col[i] = -ws.J[i, 3 + j]
-            if not solve_small(M3, col, out, lu, x):
+            if not solve_small(M3, col, out, lu, x, 3):
                 status[m] = 1
             for i in range(3):
                 A[m, i, j] = out[i]

@@ -121,21 +121,45 @@ def no_terms() -> TermSpec:
 
 
 class Workspace(NamedTuple):
-    """Scratch arrays of one solve (one thread): geometry, projections, joint law, Newton."""
+    """Scratch arrays of one thread (allocated once per kernel call, reused by every solve).
+
+    E elements, P = 3 + nj unknowns, N links. Geometry of the current shape: ``ds`` (E,) element
+    lengths; ``chain`` (8, N + 1) and ``dchain`` (2, N + 1, nj) the chain's scratch (rows of
+    :mod:`.geometry`); ``pos``, ``tan`` (E, 2); ``backbone`` (N + 1, 2); ``frame_pose`` (3,);
+    ``jac`` (E, 2, P) (filled on request only); the projections ``gt = G^T t``, ``gn = G^T n``
+    (E, P) and the same transposed, ``gtT``, ``gnT`` (P, E). The medium pass: ``ab0`` (2, E) the
+    prescribed shape velocity's part of the element velocities, ``vel`` (2, E) the element
+    velocities, ``wf`` (2, E) the forces times the lengths, ``lj`` (4, E) the law's Jacobian
+    times the lengths (kept for the Jacobian). The joint law: ``alpha``, ``tau`` (nj,), ``kmat``
+    (nj, nj). The force terms: ``g`` (3,), ``tval`` (P,), ``tjq`` (P, P), ``tjg`` (P, 3). Newton:
+    ``r`` .. ``rhs``. The step loops: ``xs`` .. ``uxs``; ``guide`` (2,) the viscous guide's
+    coefficients.
+
+    The kernels pass this bundle only to functions called once per solve or less: the per-
+    evaluation code receives its arrays (a bundle argument costs two reference-count operations
+    per array at every call that numba does not prune).
+    """
 
     ds: np.ndarray
+    chain: np.ndarray
+    dchain: np.ndarray
     pos: np.ndarray
     tan: np.ndarray
-    jac: np.ndarray
     backbone: np.ndarray
     frame_pose: np.ndarray
+    jac: np.ndarray
     gt: np.ndarray
     gn: np.ndarray
+    gtT: np.ndarray
+    gnT: np.ndarray
+    ab0: np.ndarray
+    vel: np.ndarray
+    wf: np.ndarray
+    lj: np.ndarray
     alpha: np.ndarray
     tau: np.ndarray
     kmat: np.ndarray
     g: np.ndarray
-    dgdq: np.ndarray
     tval: np.ndarray
     tjq: np.ndarray
     tjg: np.ndarray
@@ -147,11 +171,21 @@ class Workspace(NamedTuple):
     tx: np.ndarray
     bx: np.ndarray
     br: np.ndarray
-    bJ: np.ndarray
-    xs: np.ndarray
-    x0: np.ndarray
     lu: np.ndarray
     rhs: np.ndarray
+    xs: np.ndarray
+    x0: np.ndarray
+    sx: np.ndarray
+    sbase: np.ndarray
+    starget: np.ndarray
+    zero3: np.ndarray
+    gnew: np.ndarray
+    ubase: np.ndarray
+    utarget: np.ndarray
+    ug: np.ndarray
+    uxi: np.ndarray
+    uxs: np.ndarray
+    guide: np.ndarray
 
 
 class StepContext(NamedTuple):

@@ -42,34 +42,48 @@ def element_lengths(body):
     return ds
 
 
-@njit(cache=True)
-def chain_geometry(alpha, body, pos, tan, jac, backbone, frame_pose):
-    """Fill the geometry of one shape ``alpha`` (nj,) rad.
+# rows of the chain's scratch ``chain`` (8, n_links + 1); ``dchain`` (2, n_links + 1, nj) holds
+# d p_k / d alpha_j (x, then y)
+_THETA, _EX, _EY, _PX, _PY, _DOX, _DOY, _DPHI = 0, 1, 2, 3, 4, 5, 6, 7
 
-    Outputs (filled in place, body-frame axes): ``pos`` (E, 2) element midpoints, m; ``tan``
-    (E, 2) unit tangents; ``jac`` (E, 2, 3 + nj) velocity maps G; ``backbone`` (n_links + 1, 2)
-    joint points from head tip to tail tip, m; ``frame_pose`` (3,) the body frame's pose (x, y,
-    theta) in the chain frame (link 1 along +x, joint 1 at the origin).
+
+@njit(cache=True, error_model="numpy", inline="always")
+def chain_geometry(alpha, body, chain, dchain, pos, tan, backbone, frame_pose, gt, gn, gtT, gnT, jac, want_jac):
+    """Fill the geometry of one shape ``alpha`` (nj,) rad (nothing is allocated).
+
+    Outputs (body-frame axes): ``pos`` (E, 2) element midpoints, m; ``tan`` (E, 2) unit tangents;
+    ``backbone`` (n_links + 1, 2) joint points from head tip to tail tip, m; ``frame_pose`` (3,)
+    the body frame's pose (x, y, theta) in the chain frame (link 1 along +x, joint 1 at the
+    origin); the projections ``gt = G^T t`` and ``gn = G^T n`` (E, 3 + nj) of the velocity maps
+    ``G`` (``n`` the tangent turned by +90 degrees), also transposed into ``gtT``, ``gnT``
+    (3 + nj, E); with ``want_jac`` the maps themselves, ``jac`` (E, 2, 3 + nj). Scratch:
+    ``chain`` (8, n_links + 1), ``dchain`` (2, n_links + 1, nj).
     """
     nl, nel, nh, head = body.n_links, body.elements_per_link, body.head_elements, body.head
     L, D = body.link_length, body.diameter
     nj = nl - 1
-    theta = np.empty(nl)
+    theta = chain[_THETA]
+    ex = chain[_EX]
+    ey = chain[_EY]
+    px = chain[_PX]
+    py = chain[_PY]
+    dox = chain[_DOX]
+    doy = chain[_DOY]
+    dphi = chain[_DPHI]
+    dpx = dchain[0]
+    dpy = dchain[1]
     theta[0] = 0.0
     for i in range(1, nl):
         theta[i] = theta[i - 1] + alpha[i - 1]
-    ex = np.empty(nl)
-    ey = np.empty(nl)
     for i in range(nl):
         ex[i] = math.cos(theta[i])
         ey[i] = math.sin(theta[i])
     # joint points p_0 (head tip) .. p_N (tail tip), p_k = p_{k-1} - L e_{k-1}, and d p_k / d alpha_j
-    px = np.empty(nl + 1)
-    py = np.empty(nl + 1)
-    dpx = np.zeros((nl + 1, nj))
-    dpy = np.zeros((nl + 1, nj))
     px[0] = L
     py[0] = 0.0
+    for j in range(nj):
+        dpx[0, j] = 0.0
+        dpy[0, j] = 0.0
     cx = 0.0
     cy = 0.0
     for k in range(1, nl + 1):
@@ -88,9 +102,10 @@ def chain_geometry(alpha, body, pos, tan, jac, backbone, frame_pose):
     ox = 0.0
     oy = 0.0
     phi = 0.0
-    dox = np.zeros(nj)
-    doy = np.zeros(nj)
-    dphi = np.zeros(nj)
+    for j in range(nj):
+        dox[j] = 0.0
+        doy[j] = 0.0
+        dphi[j] = 0.0
     if body.frame == FRAME_MIDDLE:
         m = nl // 2
         ox = 0.5 * (px[m] + px[m + 1])
@@ -148,16 +163,34 @@ def chain_geometry(alpha, body, pos, tan, jac, backbone, frame_pose):
             wy = xy - oy
             rx = c * wx + s * wy
             ry = -s * wx + c * wy
+            tx = c * tx0 + s * ty0
+            ty = -s * tx0 + c * ty0
             pos[e, 0] = rx
             pos[e, 1] = ry
-            tan[e, 0] = c * tx0 + s * ty0
-            tan[e, 1] = -s * tx0 + c * ty0
-            jac[e, 0, 0] = 1.0
-            jac[e, 0, 1] = 0.0
-            jac[e, 1, 0] = 0.0
-            jac[e, 1, 1] = 1.0
-            jac[e, 0, 2] = -ry
-            jac[e, 1, 2] = rx
+            tan[e, 0] = tx
+            tan[e, 1] = ty
+            # G = [I, r^perp, dr/dalpha]: G^T t and G^T n of the rigid columns are (t, r x t), (n, r x n)
+            rt = -ry * tx + rx * ty
+            rn = ry * ty + rx * tx
+            gt[e, 0] = tx
+            gt[e, 1] = ty
+            gt[e, 2] = rt
+            gn[e, 0] = -ty
+            gn[e, 1] = tx
+            gn[e, 2] = rn
+            gtT[0, e] = tx
+            gtT[1, e] = ty
+            gtT[2, e] = rt
+            gnT[0, e] = -ty
+            gnT[1, e] = tx
+            gnT[2, e] = rn
+            if want_jac:
+                jac[e, 0, 0] = 1.0
+                jac[e, 0, 1] = 0.0
+                jac[e, 1, 0] = 0.0
+                jac[e, 1, 1] = 1.0
+                jac[e, 0, 2] = -ry
+                jac[e, 1, 2] = rx
             for j in range(nj):
                 if is_head:
                     dxx = 0.0
@@ -171,23 +204,21 @@ def chain_geometry(alpha, body, pos, tan, jac, backbone, frame_pose):
                 wx = dxx - dox[j]
                 wy = dxy - doy[j]
                 # dr/dalpha_j = R^T (dx - do) - r^perp dphi_j
-                jac[e, 0, 3 + j] = (c * wx + s * wy) + ry * dphi[j]
-                jac[e, 1, 3 + j] = (-s * wx + c * wy) - rx * dphi[j]
+                jx = (c * wx + s * wy) + ry * dphi[j]
+                jy = (-s * wx + c * wy) - rx * dphi[j]
+                vt = jx * tx + jy * ty
+                vn = -jx * ty + jy * tx
+                gt[e, 3 + j] = vt
+                gn[e, 3 + j] = vn
+                gtT[3 + j, e] = vt
+                gnT[3 + j, e] = vn
+                if want_jac:
+                    jac[e, 0, 3 + j] = jx
+                    jac[e, 1, 3 + j] = jy
             e += 1
 
 
-@njit(cache=True)
-def projections(tan, jac, gt, gn):
-    """``G^T t`` and ``G^T n`` per element (E, P), ``n`` the tangent turned by +90 degrees."""
-    ne, npar = gt.shape
-    for e in range(ne):
-        tx, ty = tan[e, 0], tan[e, 1]
-        for p in range(npar):
-            gt[e, p] = jac[e, 0, p] * tx + jac[e, 1, p] * ty
-            gn[e, p] = -jac[e, 0, p] * ty + jac[e, 1, p] * tx
-
-
-@njit(cache=True)
+@njit(cache=True, error_model="numpy", inline="always")
 def se2_step(g, w0, w1, th, out):
     """``out = g exp(w)``, ``w = (w0, w1, th)``, on SE(2) in (x, y, theta) coordinates (as
     swimkit.geometry.se2); ``out`` may not alias ``g``."""

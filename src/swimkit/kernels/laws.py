@@ -15,6 +15,11 @@ Joints return the torque each joint delivers in the +alpha sense (N m) and the s
 ``-d tau / d alpha`` (N m/rad): a linear series spring ``K (psi - alpha)``, or the paper's cable
 scheme (skin ``-k_skin alpha`` plus one-sided cable springs past the compliant region
 ``[alpha_min(psi), alpha_max(psi)]``), either with optional hard stops at ``+-stop``.
+
+Each law is a scalar function of plain numbers and arrays (:func:`viscous_law`,
+:func:`granular_law`, :func:`joint_torques`), inlined where it is used so that the element loop of
+the balance vectorises; :func:`medium_law` and :func:`joint_law` read the bundles. No division can
+meet a zero denominator (``s >= v0 > 0``, the others are floored), hence ``error_model="numpy"``.
 """
 
 from __future__ import annotations
@@ -29,14 +34,16 @@ _TINY = 1e-150
 _TINY2 = _TINY * _TINY
 
 
-@njit(cache=True)
-def medium_law(medium, creep, a, b):
-    """``(f_t, f_n, j_tt, j_tn, j_nt, j_nn)`` of the medium for one element velocity (a, b)."""
-    c = medium.coefficients
-    if medium.kind == MEDIUM_VISCOUS:
-        return -c[0] * a, -c[1] * b, -c[0], 0.0, 0.0, -c[1]
-    CS, CF, cg, CL = c[0], c[1], c[2], c[3]
-    v0 = c[4] * creep
+@njit(cache=True, error_model="numpy", inline="always")
+def viscous_law(c_par, c_perp, a, b):
+    """``(f_t, f_n, j_tt, j_tn, j_nt, j_nn)`` of viscous RFT at element velocity (a, b)."""
+    return -c_par * a, -c_perp * b, -c_par, 0.0, 0.0, -c_perp
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def granular_law(CS, CF, cg, CL, v0, a, b):
+    """``(f_t, f_n, j_tt, j_tn, j_nt, j_nn)`` of granular RFT (``cg = cot gamma0``, ``v0`` the creep
+    speed in use) at element velocity (a, b)."""
     rho2 = a * a + b * b
     s2 = rho2 + v0 * v0
     inv_s = 1.0 / math.sqrt(s2)
@@ -76,7 +83,16 @@ def medium_law(medium, creep, a, b):
     return ft, fn, jtt, jtn, jnt, jnn
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy", inline="always")
+def medium_law(medium, creep, a, b):
+    """``(f_t, f_n, j_tt, j_tn, j_nt, j_nn)`` of the medium for one element velocity (a, b)."""
+    c = medium.coefficients
+    if medium.kind == MEDIUM_VISCOUS:
+        return viscous_law(c[0], c[1], a, b)
+    return granular_law(c[0], c[1], c[2], c[3], c[4] * creep, a, b)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
 def cable_region(G, amplitude, slack_ratio, psi):
     """Compliant region ``(alpha_min, alpha_max)`` rad of one joint at command ``psi`` (rad):
     ``gamma = (2 G - 1) A_psi``, ``m = min(A_psi, gamma)``, ``c = l0 / r``;
@@ -89,24 +105,26 @@ def cable_region(G, amplitude, slack_ratio, psi):
     return lo, hi
 
 
-@njit(cache=True)
-def joint_law(joints, row, alpha, psi, tau, kmat):
-    """Torque ``tau`` (nj,) N m and stiffness ``kmat`` (nj, nj) N m/rad of batch row ``row``."""
+@njit(cache=True, error_model="numpy", inline="always")
+def joint_torques(kind, K, G, amplitude, k_skin, k_cable, slack_ratio, stop, stop_stiffness, row, alpha, psi,
+                  tau, kmat):
+    """Torque ``tau`` (nj,) N m and stiffness ``kmat`` (nj, nj) N m/rad of batch row ``row`` of the
+    joint law with the fields of :class:`~swimkit.kernels.bundles.JointSpec`."""
     nj = alpha.shape[0]
-    if joints.kind == JOINT_SPRING:
+    if kind == JOINT_SPRING:
         for i in range(nj):
             acc = 0.0
             for j in range(nj):
-                acc += joints.K[row, i, j] * (psi[j] - alpha[j])
-                kmat[i, j] = joints.K[row, i, j]
+                acc += K[row, i, j] * (psi[j] - alpha[j])
+                kmat[i, j] = K[row, i, j]
             tau[i] = acc
     else:
-        ks, kc = joints.k_skin, joints.k_cable
-        G = joints.G[row]
+        ks, kc = k_skin, k_cable
+        Gr = G[row]
         for i in range(nj):
             for j in range(nj):
                 kmat[i, j] = 0.0
-            lo, hi = cable_region(G, joints.amplitude[i], joints.slack_ratio, psi[i])
+            lo, hi = cable_region(Gr, amplitude[i], slack_ratio, psi[i])
             al = alpha[i]
             tau[i] = -ks * al + kc * max(lo - al, 0.0) - kc * max(al - hi, 0.0)
             k = ks
@@ -115,13 +133,19 @@ def joint_law(joints, row, alpha, psi, tau, kmat):
             if al > hi:
                 k += kc
             kmat[i, i] = k
-    stop = joints.stop
     if stop > 0.0:
         for i in range(nj):
             al = alpha[i]
             if al > stop:
-                tau[i] -= joints.stop_stiffness * (al - stop)
-                kmat[i, i] += joints.stop_stiffness
+                tau[i] -= stop_stiffness * (al - stop)
+                kmat[i, i] += stop_stiffness
             elif al < -stop:
-                tau[i] += joints.stop_stiffness * (-stop - al)
-                kmat[i, i] += joints.stop_stiffness
+                tau[i] += stop_stiffness * (-stop - al)
+                kmat[i, i] += stop_stiffness
+
+
+@njit(cache=True, error_model="numpy")
+def joint_law(joints, row, alpha, psi, tau, kmat):
+    """Torque ``tau`` (nj,) N m and stiffness ``kmat`` (nj, nj) N m/rad of batch row ``row``."""
+    joint_torques(joints.kind, joints.K, joints.G, joints.amplitude, joints.k_skin, joints.k_cable,
+                  joints.slack_ratio, joints.stop, joints.stop_stiffness, row, alpha, psi, tau, kmat)

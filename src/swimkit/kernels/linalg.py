@@ -1,4 +1,8 @@
-"""Small dense linear algebra for the Newton steps (no allocation beyond the workspace)."""
+"""Small dense linear algebra for the Newton steps (no allocation beyond the workspace).
+
+Each routine works on the leading ``n`` entries (``n x n`` block) of its arrays, so that one
+workspace serves the 3-unknown prescribed-shape balance and the P-unknown compliant step.
+"""
 
 from __future__ import annotations
 
@@ -7,26 +11,27 @@ import math
 from numba import njit
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def copy1(dst, src):
     for i in range(src.shape[0]):
         dst[i] = src[i]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def copy2(dst, src):
     for i in range(src.shape[0]):
         for j in range(src.shape[1]):
             dst[i, j] = src[i, j]
 
 
-@njit(cache=True)
-def solve_small(A, r, out, M, x):
-    """``out = A^-1 r`` by Gaussian elimination with partial pivoting (scratch ``M``, ``x``);
-    False if ``A`` is singular."""
-    n = r.shape[0]
-    copy2(M, A)
-    copy1(x, r)
+@njit(cache=True, error_model="numpy", inline="always")
+def solve_small(A, r, out, M, x, n):
+    """``out[:n] = A[:n, :n]^-1 r[:n]`` by Gaussian elimination with partial pivoting (scratch
+    ``M``, ``x``); False if ``A`` is singular."""
+    for i in range(n):
+        x[i] = r[i]
+        for j in range(n):
+            M[i, j] = A[i, j]
     for col in range(n):
         piv = col
         best = abs(M[col, col])
@@ -58,12 +63,11 @@ def solve_small(A, r, out, M, x):
     return True
 
 
-@njit(cache=True)
-def newton_direction(J, r, step, M, x, A, g):
-    """``step = -J^-1 r``; for a singular ``J`` the least-squares step of the normal equations with
-    a relative ridge of 1e-14 (zero if even that fails)."""
-    n = step.shape[0]
-    ok = solve_small(J, r, step, M, x)
+@njit(cache=True, error_model="numpy", inline="always")
+def newton_direction(J, r, step, M, x, A, g, n):
+    """``step[:n] = -J^-1 r``; for a singular ``J`` the least-squares step of the normal equations
+    with a relative ridge of 1e-14 (zero if even that fails)."""
+    ok = solve_small(J, r, step, M, x, n)
     if ok:
         for i in range(n):
             if not math.isfinite(step[i]):
@@ -84,18 +88,18 @@ def newton_direction(J, r, step, M, x, A, g):
         ridge = 1e-14 * tr / n if tr > 0 else 1e-300
         for i in range(n):
             A[i, i] += ridge
-        if not solve_small(A, g, step, M, x):
+        if not solve_small(A, g, step, M, x, n):
             for i in range(n):
                 step[i] = 0.0
     for i in range(n):
         step[i] = -step[i]
 
 
-@njit(cache=True)
-def scaled_norm(r, scale):
-    """``max_i |r_i / scale_i|`` (NaN propagates)."""
+@njit(cache=True, error_model="numpy", inline="always")
+def scaled_norm(r, scale, n):
+    """``max_i |r_i / scale_i|`` over the first ``n`` entries (NaN propagates)."""
     m = 0.0
-    for i in range(r.shape[0]):
+    for i in range(n):
         v = abs(r[i] / scale[i])
         if not (v <= m):
             m = v

@@ -39,18 +39,26 @@ from .terms import add_terms
 
 
 @njit(cache=True)
-def workspace(body):
-    """Scratch arrays for one thread."""
+def workspace(body, guide_drag_ratio):
+    """Scratch arrays for one thread; ``guide_drag_ratio`` the viscous guide's ``c_perp / c_par``."""
     ne = n_elements(body)
-    nj = body.n_links - 1
+    nl = body.n_links
+    nj = nl - 1
     npar = 3 + nj
-    return Workspace(element_lengths(body), np.empty((ne, 2)), np.empty((ne, 2)), np.empty((ne, 2, npar)),
-                     np.empty((body.n_links + 1, 2)), np.empty(3), np.empty((ne, npar)), np.empty((ne, npar)),
-                     np.empty(nj), np.empty(nj), np.empty((nj, nj)), np.empty(3), np.empty((3, npar)),
-                     np.empty(npar), np.empty((npar, npar)), np.empty((npar, 3)),
-                     np.empty(npar), np.empty((npar, npar)), np.empty(npar), np.empty((npar, npar)),
-                     np.empty(npar), np.empty(npar), np.empty(npar), np.empty(npar), np.empty((npar, npar)),
-                     np.empty(npar), np.empty(npar), np.empty((npar, npar)), np.empty(npar))
+    guide = np.empty(2)
+    guide[0] = 1.0
+    guide[1] = guide_drag_ratio
+    return Workspace(element_lengths(body), np.zeros((8, nl + 1)), np.zeros((2, nl + 1, nj)),
+                     np.zeros((ne, 2)), np.zeros((ne, 2)), np.zeros((nl + 1, 2)), np.zeros(3),
+                     np.zeros((ne, 2, npar)), np.zeros((ne, npar)), np.zeros((ne, npar)), np.zeros((npar, ne)),
+                     np.zeros((npar, ne)), np.zeros((2, ne)), np.zeros((2, ne)), np.zeros((2, ne)), np.zeros((4, ne)),
+                     np.zeros(nj), np.zeros(nj), np.zeros((nj, nj)),
+                     np.zeros(3), np.zeros(npar), np.zeros((npar, npar)), np.zeros((npar, 3)),
+                     np.zeros(npar), np.zeros((npar, npar)), np.zeros(npar), np.zeros((npar, npar)),
+                     np.zeros(npar), np.zeros(npar), np.zeros(npar), np.zeros(npar),
+                     np.zeros((npar, npar)), np.zeros(npar),
+                     np.zeros(npar), np.zeros(npar), np.zeros(npar), np.zeros(nj), np.zeros(nj), np.zeros(3),
+                     np.zeros(3), np.zeros(nj), np.zeros(nj), np.zeros(3), np.zeros(3), np.zeros(npar), guide)
 
 
 @njit(cache=True)
@@ -77,19 +85,19 @@ def continuation(ctx, body, medium, joints, terms, settings, ws, x, scale):
 
 @njit(cache=True)
 def solve_state(ctx, body, medium, joints, terms, settings, ws, x, scale, warm):
-    """Robust solve of a prescribed-shape balance (geometry already in ``ws``): from ``x`` if
-    ``warm``, else (and if that fails) from the viscous guide, then continuation."""
+    """Robust solve of a prescribed-shape balance (geometry already in ``ws``; unknown ``x[:3]``):
+    from ``x`` if ``warm``, else (and if that fails) from the viscous guide, then continuation.
+    ``x[3:]`` is set to the prescribed shape velocity."""
+    for j in range(ws.alpha.shape[0]):
+        x[3 + j] = ctx.target[j]
     if warm:
         conv, norm = solve(ctx, body, medium, joints, terms, settings, ws, x, scale)
         if conv:
             return conv, norm
-    nj = ws.alpha.shape[0]
     for i in range(3):
         x[i] = 0.0
-    for j in range(nj):
-        x[3 + j] = ctx.target[j]
     if medium.kind != MEDIUM_VISCOUS or terms.kinds.shape[0] > 0:
-        guide = MediumSpec(MEDIUM_VISCOUS, np.array([1.0, settings.guide_drag_ratio]))
+        guide = MediumSpec(MEDIUM_VISCOUS, ws.guide)
         solve(ctx, body, guide, joints, terms, settings, ws, x, scale)
     copy1(ws.x0, x)
     conv, norm = solve(ctx, body, medium, joints, terms, settings, ws, x, scale)
@@ -109,11 +117,7 @@ def compliant_row(row, k0, k1, bdf2, h, t, alpha, qs, pose, psi, psi_dot0, scale
     """
     nj = alpha.shape[2]
     npar = 3 + nj
-    x = np.zeros(npar)
-    base = np.empty(nj)
-    target = np.empty(nj)
-    zero3 = np.zeros(3)
-    gnew = np.empty(3)
+    x, base, target, zero3, gnew = ws.sx, ws.sbase, ws.starget, ws.zero3, ws.gnew
     if k0 == 0:
         for j in range(nj):
             base[j] = alpha[row, 0, j]
@@ -187,12 +191,7 @@ def substeps(row, k, m, h, t, alpha, qs, pose, psi, scale, body, medium, joints,
     pose composed over the substeps. Writes step k + 1 on success; returns (converged, norm)."""
     nj = alpha.shape[2]
     npar = 3 + nj
-    base = np.empty(nj)
-    target = np.empty(nj)
-    g = np.empty(3)
-    gnew = np.empty(3)
-    xi_prev = np.empty(3)
-    xs = np.empty(npar)
+    base, target, g, gnew, xi_prev, xs = ws.ubase, ws.utarget, ws.ug, ws.gnew, ws.uxi, ws.uxs
     for j in range(nj):
         base[j] = alpha[row, k, j]
     for i in range(npar):
@@ -236,11 +235,7 @@ def prescribed_row(row, k0, k1, h, t, alpha, qs, pose, scale, body, medium, join
     """Advance prescribed-shape (rigid) trajectory ``row``: ``alpha`` and ``qs[..., 3:]`` hold the
     shape and shape velocity at every step; solve ``xi`` at steps k0..k1 (k0 == 0: also t_0)."""
     nj = alpha.shape[2]
-    npar = 3 + nj
-    x = np.zeros(npar)
-    base = np.empty(nj)
-    target = np.empty(nj)
-    gnew = np.empty(3)
+    x, base, target, gnew = ws.sx, ws.sbase, ws.starget, ws.gnew
     start = k0
     if k0 == 0:
         for j in range(nj):
@@ -264,9 +259,9 @@ def prescribed_row(row, k0, k1, h, t, alpha, qs, pose, scale, body, medium, join
         set_geometry(body, base, ws)
         for i in range(3):
             x[i] = qs[row, k, i]
-        for j in range(nj):
-            x[3 + j] = target[j]
-        conv, norm = solve_state(ctx, body, medium, joints, terms, settings, ws, x, scale, True)
+        conv, norm = solve(ctx, body, medium, joints, terms, settings, ws, x, scale)  # warm start
+        if not conv:
+            conv, norm = solve_state(ctx, body, medium, joints, terms, settings, ws, x, scale, False)
         if not conv:
             status[row] = FAIL_STEP
             fail_step[row] = k + 1
@@ -283,7 +278,7 @@ def prescribed_row(row, k0, k1, h, t, alpha, qs, pose, scale, body, medium, join
 def run_compliant(b0, b1, k0, k1, bdf2, h, t, alpha, qs, pose, psi, psi_dot0, scale0, scale, body, medium, joints,
                   terms, settings, status, fail_step, fail_norm):
     """Rows b0..b1-1 of a compliant batch (releases the GIL: rows may run on threads)."""
-    ws = workspace(body)
+    ws = workspace(body, settings.guide_drag_ratio)
     for b in range(b0, b1):
         if status[b] == OK:
             compliant_row(b, k0, k1, bdf2, h, t, alpha, qs, pose, psi, psi_dot0, scale0, scale, body, medium, joints,
@@ -294,7 +289,7 @@ def run_compliant(b0, b1, k0, k1, bdf2, h, t, alpha, qs, pose, psi, psi_dot0, sc
 def run_prescribed(b0, b1, k0, k1, h, t, alpha, qs, pose, scale, body, medium, joints, terms, settings, status,
                    fail_step, fail_norm):
     """Rows b0..b1-1 of a prescribed-shape batch (releases the GIL)."""
-    ws = workspace(body)
+    ws = workspace(body, settings.guide_drag_ratio)
     for b in range(b0, b1):
         if status[b] == OK:
             prescribed_row(b, k0, k1, h, t, alpha, qs, pose, scale, body, medium, joints, terms, settings, ws, status,
@@ -306,11 +301,9 @@ def body_velocities(b0, b1, alphas, alpha_dots, xis, scale, body, medium, joints
                     stride):
     """Body velocities balancing the medium at independent states b0..b1-1 (no pose, no terms);
     with ``stride > 0`` state m is first tried from the solution of state m - stride."""
-    nj = alphas.shape[1]
-    npar = 3 + nj
-    ws = workspace(body)
-    x = np.empty(npar)
-    zero3 = np.zeros(3)
+    ws = workspace(body, settings.guide_drag_ratio)
+    x = ws.sx
+    zero3 = ws.zero3
     for m in range(b0, b1):
         ctx = StepContext(MODE_PRESCRIBED, alphas[m], 0.0, alpha_dots[m], 0, zero3, zero3, 0.0, 0.0, 1.0)
         set_geometry(body, alphas[m], ws)
@@ -318,8 +311,6 @@ def body_velocities(b0, b1, alphas, alpha_dots, xis, scale, body, medium, joints
         if warm:
             for i in range(3):
                 x[i] = xis[m - stride, i]
-            for j in range(nj):
-                x[3 + j] = alpha_dots[m, j]
         conv, norm = solve_state(ctx, body, medium, joints, terms, settings, ws, x, scale, warm)
         for i in range(3):
             xis[m, i] = x[i]
@@ -328,12 +319,41 @@ def body_velocities(b0, b1, alphas, alpha_dots, xis, scale, body, medium, joints
 
 
 @njit(cache=True, nogil=True)
+def connection_probes(b0, b1, shapes, alpha_dots, prev, xis, scale, body, medium, joints, terms, settings, status,
+                      norms):
+    """Body velocities ``xis`` (M, D, 3) at shapes b0..b1-1 (M, nj) moving with each of the D
+    shape velocities ``alpha_dots`` (D, nj): the geometry once per shape, the D balances on it.
+    Shape m is first tried from the solutions of shape ``prev[m]`` (a grid neighbour, -1: none)
+    when that shape lies in b0..m-1, else solved cold."""
+    nd = alpha_dots.shape[0]
+    ws = workspace(body, settings.guide_drag_ratio)
+    x = ws.sx
+    zero3 = ws.zero3
+    for m in range(b0, b1):
+        set_geometry(body, shapes[m], ws)
+        pm = prev[m]
+        for d in range(nd):
+            ctx = StepContext(MODE_PRESCRIBED, shapes[m], 0.0, alpha_dots[d], 0, zero3, zero3, 0.0, 0.0, 1.0)
+            conv = False
+            if b0 <= pm < m and status[pm, d] == OK:  # warm start (as solve_state, warm)
+                for i in range(3):
+                    x[i] = xis[pm, d, i]
+                conv, norm = solve(ctx, body, medium, joints, terms, settings, ws, x, scale)
+            if not conv:
+                conv, norm = solve_state(ctx, body, medium, joints, terms, settings, ws, x, scale, False)
+            for i in range(3):
+                xis[m, d, i] = x[i]
+            status[m, d] = OK if conv else FAIL_INITIAL
+            norms[m, d] = norm
+
+
+@njit(cache=True, nogil=True)
 def state_outputs(b0, b1, t, alpha, qs, pose, body, medium, terms, torques, dissipation):
     """Joint torques ``-(Phi + terms)[3:]`` (N m) and dissipation in the medium (W) at every
     stored state of rows b0..b1-1."""
     nb, n1, nj = alpha.shape
     npar = 3 + nj
-    ws = workspace(body)
+    ws = workspace(body, 1.0)
     zero_jg = np.zeros((npar, 3))
     for b in range(b0, b1):
         for k in range(n1):
@@ -342,7 +362,8 @@ def state_outputs(b0, b1, t, alpha, qs, pose, body, medium, terms, torques, diss
             if terms.kinds.shape[0] > 0:
                 for p in range(npar):
                     ws.tval[p] = 0.0
-                add_terms(terms, pose[b, k], ws.pos, ws.jac, ws.ds, qs[b, k], t[k], ws.tval, ws.tjq, zero_jg)
+                add_terms(terms.kinds, terms.params, pose[b, k], ws.pos, ws.ds, qs[b, k], t[k], ws.tval, ws.tjq,
+                          zero_jg)
                 for p in range(npar):
                     ws.r[p] += ws.tval[p]
             for j in range(nj):

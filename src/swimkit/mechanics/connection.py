@@ -17,11 +17,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..engine import DEFAULT_SETTINGS, choose
+from ..engine.compiled import connection_probes as probes
 from ..engine.compiled import linear_connection
 from ..geometry.body import Body
 from ..media.base import Medium
-from ..validation import check_int, check_positive
-from .balance import DEFAULT_TOL, body_velocity_at
+from ..validation import check_finite_result, check_int, check_positive
+from .balance import DEFAULT_TOL, _settings, body_velocity_at, residual_scale
 from .forces import drag_matrix
 
 #: Shape-velocity magnitude (rad/s) at which the granular connection is sampled.
@@ -96,12 +97,25 @@ def local_connection(body: Body, medium: Medium, alpha: np.ndarray, n_directions
         weights = np.ones(nj)
     nd = dirs.shape[0]
     unit = np.array([1.0 / body.body_length, 1.0 / body.body_length, 1.0])
-    per = max(1, chunk // nd)
-    for start in range(0, nb, per):
-        sl = slice(start, min(start + per, nb))
-        shapes = np.repeat(flat[sl], nd, axis=0)
-        ad = np.tile(dirs * probe_speed, (shapes.shape[0] // nd, 1))
-        xi = body_velocity_at(body, medium, shapes, ad, tol, engine, stride=nd).reshape(-1, nd, 3) / probe_speed
+    if choose(engine, medium) == "compiled":
+        # one compiled call: the geometry once per shape, its nd probes on it, warm-started from a
+        # neighbouring shape of the grid; ``chunk`` bounds the generic engine's blocks only
+        prev, pieces = _neighbours(lead)
+        speed = float(np.max(np.abs(dirs * probe_speed))) * body.body_length
+        scale = residual_scale(body, medium, speed)
+        xi = probes(body.kernel_spec(), medium.kernel_spec(), flat, dirs * probe_speed, prev, pieces, scale,
+                    _settings(tol, None), f"body velocity in {getattr(medium, 'name', 'medium')}")
+        blocks = [(slice(0, nb), check_finite_result("body velocity", xi) / probe_speed)]
+    else:
+        blocks = []
+        per = max(1, chunk // nd)
+        for start in range(0, nb, per):
+            sl = slice(start, min(start + per, nb))
+            shapes = np.repeat(flat[sl], nd, axis=0)
+            ad = np.tile(dirs * probe_speed, (shapes.shape[0] // nd, 1))
+            xi = body_velocity_at(body, medium, shapes, ad, tol, engine).reshape(-1, nd, 3) / probe_speed
+            blocks.append((sl, xi))
+    for sl, xi in blocks:
         Ablock = np.einsum("bdk,dj,d->bkj", xi, dirs, weights)
         A[sl] = Ablock
         fit = np.einsum("bkj,dj->bdk", Ablock, dirs)
@@ -109,3 +123,26 @@ def local_connection(body: Body, medium: Medium, alpha: np.ndarray, n_directions
         den = np.sum((xi * unit) ** 2, axis=(1, 2))
         nonlin[sl] = np.sqrt(num / np.maximum(den, 1e-300))
     return Connection(A.reshape(lead + (3, nj)), nonlin.reshape(lead))
+
+
+#: Grid rows (or shapes, for a flat batch) per range of the compiled probes: each range starts cold.
+_ROWS_PER_PIECE = 8
+_SHAPES_PER_PIECE = 1024
+
+
+def _neighbours(lead: tuple) -> tuple[np.ndarray, int]:
+    """Warm-start neighbours of flat shapes with leading shape ``lead``, and the number of ranges.
+
+    Along the last axis shape m starts from m - 1; the first shape of a line from the first of
+    the line before (a grid walked row by row). The number of ranges (about ``_ROWS_PER_PIECE``
+    lines each) depends on ``lead`` only, so the warm starts do not depend on the threads.
+    """
+    nb = int(np.prod(lead)) if lead else 1
+    if len(lead) < 2:
+        prev = np.arange(nb) - 1
+        return prev, max(1, -(-nb // _SHAPES_PER_PIECE))
+    last = lead[-1]
+    lines = nb // last
+    idx = np.arange(nb)
+    prev = np.where(idx % last > 0, idx - 1, idx - last)
+    return prev, max(1, -(-lines // _ROWS_PER_PIECE))
