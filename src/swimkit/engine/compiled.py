@@ -89,17 +89,19 @@ def body_velocities(body_spec, medium_spec, alphas: np.ndarray, alpha_dots: np.n
 
 
 def connection_probes(body_spec, medium_spec, shapes: np.ndarray, alpha_dots: np.ndarray, prev: np.ndarray,
-                      pieces: int, scale: np.ndarray, settings: SolverSettings, what: str) -> np.ndarray:
+                      prev2: np.ndarray, pieces: int, scale: np.ndarray, settings: SolverSettings,
+                      what: str) -> np.ndarray:
     """Body velocities (M, D, 3) at shapes (M, nj) moving with each of D shape velocities (D, nj).
 
-    Shape m is first tried from the solutions at shape ``prev[m]`` (M,) (< m, or -1: none) when
-    both lie in the same of ``pieces`` contiguous ranges of shapes (the ranges, not the threads,
-    fix the warm starts: the result does not depend on the number of threads).
+    Shape m is first tried from the solutions at its neighbours ``prev[m]`` and ``prev2[m]`` (M,)
+    (< m, or -1: none; extrapolated linearly from both when both are there) that lie in the same
+    of ``pieces`` contiguous ranges of shapes (the ranges, not the threads, fix the warm starts:
+    the result does not depend on the number of threads).
     """
     shapes, alpha_dots = _c(shapes), _c(alpha_dots)
     m, nj = shapes.shape
     nd = alpha_dots.shape[0]
-    prev = _c(prev, np.int64)
+    prev, prev2 = _c(prev, np.int64), _c(prev2, np.int64)
     xis = np.empty((m, nd, 3))
     status = np.zeros((m, nd), dtype=np.int64)
     norms = np.zeros((m, nd))
@@ -107,7 +109,7 @@ def connection_probes(body_spec, medium_spec, shapes: np.ndarray, alpha_dots: np
     joints = _no_joints(m, nj)
     terms = bundles.no_terms()
     ks = settings.kernel()
-    split(lambda b0, b1: stepper.connection_probes(b0, b1, shapes, alpha_dots, prev, xis, full, body_spec,
+    split(lambda b0, b1: stepper.connection_probes(b0, b1, shapes, alpha_dots, prev, prev2, xis, full, body_spec,
                                                    medium_spec, joints, terms, ks, status, norms),
           m, settings.n_threads(max(1, pieces)), pieces)
     bad = status != bundles.OK

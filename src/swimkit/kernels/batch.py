@@ -10,7 +10,7 @@ import numpy as np
 from numba import njit
 
 from .balance import generalised_force, set_geometry
-from .geometry import chain_geometry
+from .geometry import chain_geometry, element_geometry
 from .laws import cable_region, joint_law, medium_law
 from .linalg import solve_small
 from .stepper import workspace
@@ -22,8 +22,8 @@ def geometry_batch(alphas, body, pos, tan, jac, backbone, frame_pose):
     """Chain geometry of shapes (M, nj) into (M, E, 2), (M, E, 2), (M, E, 2, P), (M, N + 1, 2), (M, 3)."""
     ws = workspace(body, 1.0)
     for m in range(alphas.shape[0]):
-        chain_geometry(alphas[m], body, ws.chain, ws.dchain, pos[m], tan[m], backbone[m], frame_pose[m], ws.gt, ws.gn,
-                       ws.gtT, ws.gnT, jac[m], True)
+        chain_geometry(alphas[m], body, ws.chain, ws.dchain, backbone[m], frame_pose[m], ws.seg, ws.frame)
+        element_geometry(ws.seg, ws.frame, ws.offsets, ws.starts, pos[m], tan[m], jac[m])
 
 
 @njit(cache=True)
@@ -64,7 +64,7 @@ def terms_batch(terms, body, g, alpha, q, t, value, jq, jg):
         value[m] = 0.0
         jq[m] = 0.0
         jg[m] = 0.0
-        add_terms(terms.kinds, terms.params, g[m], ws.pos, ws.ds, q[m], t[m], value[m], jq[m], jg[m])
+        add_terms(terms.kinds, terms.params, g[m], q[m], t[m], value[m], jq[m], jg[m])
 
 
 @njit(cache=True, nogil=True)
@@ -73,7 +73,7 @@ def generalised_force_batch(b0, b1, body, medium, alphas, qs, phi, dphi, diss, w
     ws = workspace(body, 1.0)
     for m in range(b0, b1):
         set_geometry(body, alphas[m], ws)
-        diss[m] = generalised_force(ws.gt, ws.gn, ws.ds, medium, 1.0, qs[m], phi[m], dphi[m], want_jac)
+        diss[m] = generalised_force(ws, medium, 1.0, qs[m], phi[m], dphi[m], want_jac)
 
 
 @njit(cache=True, nogil=True)
@@ -91,7 +91,7 @@ def linear_connection(b0, b1, body, medium, alphas, A, status):
     x = np.empty(3)
     for m in range(b0, b1):
         set_geometry(body, alphas[m], ws)
-        generalised_force(ws.gt, ws.gn, ws.ds, medium, 1.0, q, ws.r, ws.J, True)
+        generalised_force(ws, medium, 1.0, q, ws.r, ws.J, True)
         for i in range(3):
             for k in range(3):
                 M3[i, k] = ws.J[i, k]

@@ -123,38 +123,28 @@ def no_terms() -> TermSpec:
 class Workspace(NamedTuple):
     """Scratch arrays of one thread (allocated once per kernel call, reused by every solve).
 
-    E elements, P = 3 + nj unknowns, N links. Geometry of the current shape: ``ds`` (E,) element
-    lengths; ``chain`` (8, N + 1) and ``dchain`` (2, N + 1, nj) the chain's scratch (rows of
-    :mod:`.geometry`); ``pos``, ``tan`` (E, 2); ``backbone`` (N + 1, 2); ``frame_pose`` (3,);
-    ``jac`` (E, 2, P) (filled on request only); the projections ``gt = G^T t``, ``gn = G^T n``
-    (E, P) and the same transposed, ``gtT``, ``gnT`` (P, E). The medium pass: ``ab0`` (2, E) the
-    prescribed shape velocity's part of the element velocities, ``vel`` (2, E) the element
-    velocities, ``wf`` (2, E) the forces times the lengths, ``lj`` (4, E) the law's Jacobian
-    times the lengths (kept for the Jacobian). The joint law: ``alpha``, ``tau`` (nj,), ``kmat``
-    (nj, nj). The force terms: ``g`` (3,), ``tval`` (P,), ``tjq`` (P, P), ``tjg`` (P, 3). Newton:
-    ``r`` .. ``rhs``. The step loops: ``xs`` .. ``uxs``; ``guide`` (2,) the viscous guide's
-    coefficients.
-
-    The kernels pass this bundle only to functions called once per solve or less: the per-
-    evaluation code receives its arrays (a bundle argument costs two reference-count operations
-    per array at every call that numba does not prune).
+    E elements on S segments, P = 3 + nj unknowns, N links. The body's elements: ``ds`` (E,)
+    lengths, ``offsets`` (E,) positions ``u_e`` along their segments, ``starts`` (S + 1,) the
+    segments' first elements. The geometry of the current shape (:mod:`.geometry`): ``chain``
+    (8, N + 1) and ``dchain`` (2, N + 1, nj) scratch; ``backbone`` (N + 1, 2); ``frame_pose`` (3,);
+    ``seg`` (3, S, P) the projections gt, gn0, gn1 per segment; ``frame`` (S, 4) the segments' r0
+    and tangent. The medium pass: ``segv`` (S, 3) the prescribed shape velocity's part, ``lj``
+    (4, E) the law's Jacobian times the lengths (kept for the Jacobian). The joint law:
+    ``alpha``, ``tau`` (nj,), ``kmat`` (nj, nj). The force terms: ``g`` (3,), ``tval`` (P,),
+    ``tjq`` (P, P), ``tjg`` (P, 3). Newton: ``r`` .. ``rhs``. The step loops: ``xs`` .. ``uxs``;
+    ``guide`` (2,) the viscous guide's coefficients.
     """
 
     ds: np.ndarray
+    offsets: np.ndarray
+    starts: np.ndarray
     chain: np.ndarray
     dchain: np.ndarray
-    pos: np.ndarray
-    tan: np.ndarray
     backbone: np.ndarray
     frame_pose: np.ndarray
-    jac: np.ndarray
-    gt: np.ndarray
-    gn: np.ndarray
-    gtT: np.ndarray
-    gnT: np.ndarray
-    ab0: np.ndarray
-    vel: np.ndarray
-    wf: np.ndarray
+    seg: np.ndarray
+    frame: np.ndarray
+    segv: np.ndarray
     lj: np.ndarray
     alpha: np.ndarray
     tau: np.ndarray

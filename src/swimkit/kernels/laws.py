@@ -16,9 +16,9 @@ Joints return the torque each joint delivers in the +alpha sense (N m) and the s
 scheme (skin ``-k_skin alpha`` plus one-sided cable springs past the compliant region
 ``[alpha_min(psi), alpha_max(psi)]``), either with optional hard stops at ``+-stop``.
 
-Each law is a scalar function of plain numbers and arrays (:func:`viscous_law`,
-:func:`granular_law`, :func:`joint_torques`), inlined where it is used so that the element loop of
-the balance vectorises; :func:`medium_law` and :func:`joint_law` read the bundles. No division can
+The media's laws are scalar functions of plain numbers (:func:`viscous_law`, :func:`granular_law`),
+inlined into the element loops of the balance; :func:`joint_torques` takes the joint bundle's
+fields; :func:`medium_law` and :func:`joint_law` read the bundles. No division can
 meet a zero denominator (``s >= v0 > 0``, the others are floored), hence ``error_model="numpy"``.
 """
 
@@ -83,7 +83,7 @@ def granular_law(CS, CF, cg, CL, v0, a, b):
     return ft, fn, jtt, jtn, jnt, jnn
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy")
 def medium_law(medium, creep, a, b):
     """``(f_t, f_n, j_tt, j_tn, j_nt, j_nn)`` of the medium for one element velocity (a, b)."""
     c = medium.coefficients
@@ -105,43 +105,63 @@ def cable_region(G, amplitude, slack_ratio, psi):
     return lo, hi
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy")
+def spring_torques(K, row, alpha, psi, tau, kmat):
+    """The linear series springs of batch row ``row``: ``tau = K (psi - alpha)``, ``kmat = K``."""
+    nj = alpha.shape[0]
+    for i in range(nj):
+        acc = 0.0
+        for j in range(nj):
+            acc += K[row, i, j] * (psi[j] - alpha[j])
+            kmat[i, j] = K[row, i, j]
+        tau[i] = acc
+
+
+@njit(cache=True, error_model="numpy")
+def cable_torques(G, amplitude, k_skin, k_cable, slack_ratio, row, alpha, psi, tau, kmat):
+    """The cable scheme of batch row ``row``: skin ``-k_skin alpha`` plus a one-sided cable spring
+    ``k_cable`` outside the compliant region of :func:`cable_region`."""
+    nj = alpha.shape[0]
+    ks, kc = k_skin, k_cable
+    Gr = G[row]
+    for i in range(nj):
+        for j in range(nj):
+            kmat[i, j] = 0.0
+        lo, hi = cable_region(Gr, amplitude[i], slack_ratio, psi[i])
+        al = alpha[i]
+        tau[i] = -ks * al + kc * max(lo - al, 0.0) - kc * max(al - hi, 0.0)
+        k = ks
+        if al < lo:
+            k += kc
+        if al > hi:
+            k += kc
+        kmat[i, i] = k
+
+
+@njit(cache=True, error_model="numpy")
+def joint_stops(stop, stop_stiffness, alpha, tau, kmat):
+    """Hard stops at ``+-stop`` rad (``stop`` > 0): one-sided springs of ``stop_stiffness``."""
+    for i in range(alpha.shape[0]):
+        al = alpha[i]
+        if al > stop:
+            tau[i] -= stop_stiffness * (al - stop)
+            kmat[i, i] += stop_stiffness
+        elif al < -stop:
+            tau[i] += stop_stiffness * (-stop - al)
+            kmat[i, i] += stop_stiffness
+
+
+@njit(cache=True, error_model="numpy")
 def joint_torques(kind, K, G, amplitude, k_skin, k_cable, slack_ratio, stop, stop_stiffness, row, alpha, psi,
                   tau, kmat):
     """Torque ``tau`` (nj,) N m and stiffness ``kmat`` (nj, nj) N m/rad of batch row ``row`` of the
     joint law with the fields of :class:`~swimkit.kernels.bundles.JointSpec`."""
-    nj = alpha.shape[0]
     if kind == JOINT_SPRING:
-        for i in range(nj):
-            acc = 0.0
-            for j in range(nj):
-                acc += K[row, i, j] * (psi[j] - alpha[j])
-                kmat[i, j] = K[row, i, j]
-            tau[i] = acc
+        spring_torques(K, row, alpha, psi, tau, kmat)
     else:
-        ks, kc = k_skin, k_cable
-        Gr = G[row]
-        for i in range(nj):
-            for j in range(nj):
-                kmat[i, j] = 0.0
-            lo, hi = cable_region(Gr, amplitude[i], slack_ratio, psi[i])
-            al = alpha[i]
-            tau[i] = -ks * al + kc * max(lo - al, 0.0) - kc * max(al - hi, 0.0)
-            k = ks
-            if al < lo:
-                k += kc
-            if al > hi:
-                k += kc
-            kmat[i, i] = k
+        cable_torques(G, amplitude, k_skin, k_cable, slack_ratio, row, alpha, psi, tau, kmat)
     if stop > 0.0:
-        for i in range(nj):
-            al = alpha[i]
-            if al > stop:
-                tau[i] -= stop_stiffness * (al - stop)
-                kmat[i, i] += stop_stiffness
-            elif al < -stop:
-                tau[i] += stop_stiffness * (-stop - al)
-                kmat[i, i] += stop_stiffness
+        joint_stops(stop, stop_stiffness, alpha, tau, kmat)
 
 
 @njit(cache=True, error_model="numpy")

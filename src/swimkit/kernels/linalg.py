@@ -11,20 +11,20 @@ import math
 from numba import njit
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def copy1(dst, src):
     for i in range(src.shape[0]):
         dst[i] = src[i]
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def copy2(dst, src):
     for i in range(src.shape[0]):
         for j in range(src.shape[1]):
             dst[i, j] = src[i, j]
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy")
 def solve_small(A, r, out, M, x, n):
     """``out[:n] = A[:n, :n]^-1 r[:n]`` by Gaussian elimination with partial pivoting (scratch
     ``M``, ``x``); False if ``A`` is singular."""
@@ -63,7 +63,32 @@ def solve_small(A, r, out, M, x, n):
     return True
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy")
+def least_squares_step(J, r, step, M, x, A, g, n):
+    """``step[:n]`` solving the normal equations ``J^T J step = J^T r`` with a relative ridge of
+    1e-14 (zero if even that fails): the direction where ``J`` is singular (scratch ``M``, ``x``,
+    ``A``, ``g``)."""
+    tr = 0.0
+    for i in range(n):
+        acc = 0.0
+        for k in range(n):
+            acc += J[k, i] * r[k]
+        g[i] = acc
+        for j in range(n):
+            acc = 0.0
+            for k in range(n):
+                acc += J[k, i] * J[k, j]
+            A[i, j] = acc
+        tr += A[i, i]
+    ridge = 1e-14 * tr / n if tr > 0 else 1e-300
+    for i in range(n):
+        A[i, i] += ridge
+    if not solve_small(A, g, step, M, x, n):
+        for i in range(n):
+            step[i] = 0.0
+
+
+@njit(cache=True, error_model="numpy")
 def newton_direction(J, r, step, M, x, A, g, n):
     """``step[:n] = -J^-1 r``; for a singular ``J`` the least-squares step of the normal equations
     with a relative ridge of 1e-14 (zero if even that fails)."""
@@ -73,29 +98,12 @@ def newton_direction(J, r, step, M, x, A, g, n):
             if not math.isfinite(step[i]):
                 ok = False
     if not ok:
-        tr = 0.0
-        for i in range(n):
-            acc = 0.0
-            for k in range(n):
-                acc += J[k, i] * r[k]
-            g[i] = acc
-            for j in range(n):
-                acc = 0.0
-                for k in range(n):
-                    acc += J[k, i] * J[k, j]
-                A[i, j] = acc
-            tr += A[i, i]
-        ridge = 1e-14 * tr / n if tr > 0 else 1e-300
-        for i in range(n):
-            A[i, i] += ridge
-        if not solve_small(A, g, step, M, x, n):
-            for i in range(n):
-                step[i] = 0.0
+        least_squares_step(J, r, step, M, x, A, g, n)
     for i in range(n):
         step[i] = -step[i]
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy")
 def scaled_norm(r, scale, n):
     """``max_i |r_i / scale_i|`` over the first ``n`` entries (NaN propagates)."""
     m = 0.0

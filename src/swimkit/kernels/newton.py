@@ -20,10 +20,11 @@ import math
 import numpy as np
 from numba import njit
 
-from .balance import (compliant_geometry, jacobian, joint_residual, medium_residual, shape_velocity_part,
-                      term_residual)
-from .bundles import MODE_COMPLIANT
-from .linalg import newton_direction, scaled_norm
+from .balance import medium_jacobian, medium_pass, shape_velocity_part, term_residual
+from .bundles import JOINT_SPRING, MODE_COMPLIANT
+from .geometry import chain_geometry
+from .laws import cable_torques, joint_stops, spring_torques
+from .linalg import least_squares_step, scaled_norm, solve_small
 
 
 @njit(cache=True, error_model="numpy")
@@ -49,17 +50,16 @@ def solve(ctx, body, medium, joints, terms, settings, ws, x, scale):
     tol = settings.tol
     arm = settings.armijo
     max_iter = settings.max_iter
-    ds, chain, dchain, pos, tan = ws.ds, ws.chain, ws.dchain, ws.pos, ws.tan
-    backbone, frame_pose, jac = ws.backbone, ws.frame_pose, ws.jac
-    gt, gn, gtT, gnT = ws.gt, ws.gn, ws.gtT, ws.gnT
-    ab0, vel, wf, lj = ws.ab0, ws.vel, ws.wf, ws.lj
+    ds, offsets, starts, chain, dchain = ws.ds, ws.offsets, ws.starts, ws.chain, ws.dchain
+    backbone, frame_pose, seg, frame, segv, lj = ws.backbone, ws.frame_pose, ws.seg, ws.frame, ws.segv, ws.lj
     alpha, tau, kmat = ws.alpha, ws.tau, ws.kmat
     g, tval, tjq, tjg = ws.g, ws.tval, ws.tjq, ws.tjg
     r, J, tr, tJ, step, tx, bx, br = ws.r, ws.J, ws.tr, ws.tJ, ws.step, ws.tx, ws.bx, ws.br
     lu, rhs = ws.lu, ws.rhs
-    n = r.shape[0] if compliant else 3
+    nj = alpha.shape[0]
+    n = 3 + nj if compliant else 3
 
-    shape_velocity_part(not compliant, target, gtT, gnT, ab0)
+    shape_velocity_part(not compliant, target, seg, segv)
     norm = np.inf
     best_n = np.inf
     best_li = -4
@@ -78,14 +78,22 @@ def solve(ctx, body, medium, joints, terms, settings, ws, x, scale):
             for i in range(n):
                 tx[i] = x[i] + lam * step[i]
         # the residual at tx into tr
-        if compliant:
-            compliant_geometry(base, dt, tx, body, alpha, chain, dchain, pos, tan, backbone, frame_pose, gt, gn, gtT,
-                               gnT, jac)
-        medium_residual(kind, coef, creep, gtT, gnT, ds, ab0, vel, wf, lj, tx, tr, n)
-        if compliant:
-            joint_residual(jkind, jK, jG, jamp, jks, jkc, jslack, jstop, jstopk, row, alpha, target, tau, kmat, tr)
+        if compliant:  # the shape alpha = base + dt alpha_dot and its geometry
+            for j in range(nj):
+                alpha[j] = base[j] + dt * tx[3 + j]
+            chain_geometry(alpha, body, chain, dchain, backbone, frame_pose, seg, frame)
+        medium_pass(kind, coef, creep, seg, segv, ds, offsets, starts, tx, tr, n, lj)
+        if compliant:  # the joint torques (the stiffness kept in kmat), as laws.joint_torques
+            if jkind == JOINT_SPRING:
+                spring_torques(jK, row, alpha, target, tau, kmat)
+            else:
+                cable_torques(jG, jamp, jks, jkc, jslack, row, alpha, target, tau, kmat)
+            if jstop > 0.0:
+                joint_stops(jstop, jstopk, alpha, tau, kmat)
+            for i in range(nj):
+                tr[3 + i] += tau[i]
         if nterms > 0:
-            term_residual(tkinds, tparams, g_prev, xi_prev, hp, time, pos, ds, tx, g, tval, tjq, tjg, tr, n)
+            term_residual(tkinds, tparams, g_prev, xi_prev, hp, time, tx, g, tval, tjq, tjg, tr, n)
         if li != -3:
             tn = scaled_norm(tr, scale, n)
             fresh = True  # ws holds the laws' Jacobians at the accepted point
@@ -128,8 +136,32 @@ def solve(ctx, body, medium, joints, terms, settings, ws, x, scale):
             if not fresh:  # re-evaluate the accepted point (the same residual, bit for bit)
                 li = -3
                 continue
-        jacobian(gt, gn, lj, compliant, dt, kmat, nterms, hp, g, tjq, tjg, J, n)
-        newton_direction(J, r, step, lu, rhs, tJ, tr, n)
+        # the Jacobian at x: dPhi/dq, - dt K on the joint rows, the terms' jq + jg dg/dq with
+        # dg/dxi ~ hp [R(theta), 0; 0, 1]
+        medium_jacobian(seg, offsets, starts, lj, n, J)
+        if compliant:
+            for i in range(nj):
+                for j in range(nj):
+                    J[3 + i, 3 + j] -= dt * kmat[i, j]
+        if nterms > 0:
+            cc = math.cos(g[2])
+            ss = math.sin(g[2])
+            for p in range(n):
+                for k in range(n):
+                    J[p, k] += tjq[p, k]
+                J[p, 0] += hp * (tjg[p, 0] * cc + tjg[p, 1] * ss)
+                J[p, 1] += hp * (-tjg[p, 0] * ss + tjg[p, 1] * cc)
+                J[p, 2] += hp * tjg[p, 2]
+        # the Newton direction step = -J^-1 r, as linalg.newton_direction
+        ok = solve_small(J, r, step, lu, rhs, n)
+        if ok:
+            for i in range(n):
+                if not math.isfinite(step[i]):
+                    ok = False
+        if not ok:
+            least_squares_step(J, r, step, lu, rhs, tJ, tr, n)
+        for i in range(n):
+            step[i] = -step[i]
         best_n = np.inf
         li = -1
     conv = norm < tol

@@ -32,7 +32,7 @@ from .balance import generalised_force, set_geometry, step_pose
 from .bundles import (FAIL_INITIAL, FAIL_STEP, MEDIUM_GRANULAR, MEDIUM_VISCOUS, MODE_COMPLIANT,
                       MODE_PRESCRIBED, OK, TERM_PARAMS, MediumSpec, StepContext, TermSpec,
                       Workspace)
-from .geometry import element_lengths, n_elements
+from .geometry import element_lengths, element_offsets, n_elements, n_segments, segment_starts
 from .linalg import copy1
 from .newton import solve
 from .terms import add_terms
@@ -42,16 +42,16 @@ from .terms import add_terms
 def workspace(body, guide_drag_ratio):
     """Scratch arrays for one thread; ``guide_drag_ratio`` the viscous guide's ``c_perp / c_par``."""
     ne = n_elements(body)
+    ns = n_segments(body)
     nl = body.n_links
     nj = nl - 1
     npar = 3 + nj
     guide = np.empty(2)
     guide[0] = 1.0
     guide[1] = guide_drag_ratio
-    return Workspace(element_lengths(body), np.zeros((8, nl + 1)), np.zeros((2, nl + 1, nj)),
-                     np.zeros((ne, 2)), np.zeros((ne, 2)), np.zeros((nl + 1, 2)), np.zeros(3),
-                     np.zeros((ne, 2, npar)), np.zeros((ne, npar)), np.zeros((ne, npar)), np.zeros((npar, ne)),
-                     np.zeros((npar, ne)), np.zeros((2, ne)), np.zeros((2, ne)), np.zeros((2, ne)), np.zeros((4, ne)),
+    return Workspace(element_lengths(body), element_offsets(body), segment_starts(body), np.zeros((8, nl + 1)),
+                     np.zeros((2, nl + 1, nj)), np.zeros((nl + 1, 2)), np.zeros(3), np.zeros((3, ns, npar)),
+                     np.zeros((ns, 4)), np.zeros((ns, 3)), np.zeros((4, ne)),
                      np.zeros(nj), np.zeros(nj), np.zeros((nj, nj)),
                      np.zeros(3), np.zeros(npar), np.zeros((npar, npar)), np.zeros((npar, 3)),
                      np.zeros(npar), np.zeros((npar, npar)), np.zeros(npar), np.zeros((npar, npar)),
@@ -319,12 +319,15 @@ def body_velocities(b0, b1, alphas, alpha_dots, xis, scale, body, medium, joints
 
 
 @njit(cache=True, nogil=True)
-def connection_probes(b0, b1, shapes, alpha_dots, prev, xis, scale, body, medium, joints, terms, settings, status,
-                      norms):
+def connection_probes(b0, b1, shapes, alpha_dots, prev, prev2, xis, scale, body, medium, joints, terms, settings,
+                      status, norms):
     """Body velocities ``xis`` (M, D, 3) at shapes b0..b1-1 (M, nj) moving with each of the D
     shape velocities ``alpha_dots`` (D, nj): the geometry once per shape, the D balances on it.
-    Shape m is first tried from the solutions of shape ``prev[m]`` (a grid neighbour, -1: none)
-    when that shape lies in b0..m-1, else solved cold."""
+
+    Shape m is first tried (as :func:`solve_state` with a warm start) from the solutions at its
+    neighbours, when they lie in b0..m-1 and converged: extrapolated linearly,
+    ``2 xi[prev[m]] - xi[prev2[m]]``, from the two before it on a line of the grid, else from
+    ``xi[prev[m]]`` (-1: no neighbour); else, and where that fails, it is solved cold."""
     nd = alpha_dots.shape[0]
     ws = workspace(body, settings.guide_drag_ratio)
     x = ws.sx
@@ -332,12 +335,17 @@ def connection_probes(b0, b1, shapes, alpha_dots, prev, xis, scale, body, medium
     for m in range(b0, b1):
         set_geometry(body, shapes[m], ws)
         pm = prev[m]
+        pm2 = prev2[m]
         for d in range(nd):
             ctx = StepContext(MODE_PRESCRIBED, shapes[m], 0.0, alpha_dots[d], 0, zero3, zero3, 0.0, 0.0, 1.0)
             conv = False
             if b0 <= pm < m and status[pm, d] == OK:  # warm start (as solve_state, warm)
-                for i in range(3):
-                    x[i] = xis[pm, d, i]
+                if b0 <= pm2 < m and status[pm2, d] == OK:
+                    for i in range(3):
+                        x[i] = 2.0 * xis[pm, d, i] - xis[pm2, d, i]
+                else:
+                    for i in range(3):
+                        x[i] = xis[pm, d, i]
                 conv, norm = solve(ctx, body, medium, joints, terms, settings, ws, x, scale)
             if not conv:
                 conv, norm = solve_state(ctx, body, medium, joints, terms, settings, ws, x, scale, False)
@@ -358,12 +366,11 @@ def state_outputs(b0, b1, t, alpha, qs, pose, body, medium, terms, torques, diss
     for b in range(b0, b1):
         for k in range(n1):
             set_geometry(body, alpha[b, k], ws)
-            dissipation[b, k] = generalised_force(ws.gt, ws.gn, ws.ds, medium, 1.0, qs[b, k], ws.r, ws.J, False)
+            dissipation[b, k] = generalised_force(ws, medium, 1.0, qs[b, k], ws.r, ws.J, False)
             if terms.kinds.shape[0] > 0:
                 for p in range(npar):
                     ws.tval[p] = 0.0
-                add_terms(terms.kinds, terms.params, pose[b, k], ws.pos, ws.ds, qs[b, k], t[k], ws.tval, ws.tjq,
-                          zero_jg)
+                add_terms(terms.kinds, terms.params, pose[b, k], qs[b, k], t[k], ws.tval, ws.tjq, zero_jg)
                 for p in range(npar):
                     ws.r[p] += ws.tval[p]
             for j in range(nj):

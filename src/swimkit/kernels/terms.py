@@ -1,7 +1,7 @@
 """Force terms beyond the medium, as generalised forces on ``q = (xi, alpha_dot)``.
 
-A term sees the world pose ``g`` of the body frame, the body-frame element geometry (midpoints
-``pos``, lengths ``ds``), the velocity ``q`` and the time, and adds its generalised force
+A term sees the world pose ``g`` of the body frame, the velocity ``q`` and the time, and adds
+its generalised force
 ``value`` (P,) (N, N, N m, then N m per joint), its Jacobian in ``q`` at fixed pose and shape
 ``jq`` (P, P) and its Jacobian in the pose ``jg`` (P, 3) (per m, m, rad). Kinds (parameters,
 SI):
@@ -21,8 +21,8 @@ from numba import njit
 from .bundles import TERM_TETHER, TERM_WORLD_FORCE
 
 
-@njit(cache=True, error_model="numpy", inline="always")
-def add_terms(kinds, params, g, pos, ds, q, time, value, jq, jg):
+@njit(cache=True, error_model="numpy")
+def add_terms(kinds, params, g, q, time, value, jq, jg):
     """Add every term's (``kinds`` (T,), ``params`` (T, TERM_PARAMS)) generalised force and
     Jacobians to ``value``, ``jq``, ``jg``."""
     c = math.cos(g[2])

@@ -100,10 +100,10 @@ def local_connection(body: Body, medium: Medium, alpha: np.ndarray, n_directions
     if choose(engine, medium) == "compiled":
         # one compiled call: the geometry once per shape, its nd probes on it, warm-started from a
         # neighbouring shape of the grid; ``chunk`` bounds the generic engine's blocks only
-        prev, pieces = _neighbours(lead)
+        prev, prev2, pieces = _neighbours(lead)
         speed = float(np.max(np.abs(dirs * probe_speed))) * body.body_length
         scale = residual_scale(body, medium, speed)
-        xi = probes(body.kernel_spec(), medium.kernel_spec(), flat, dirs * probe_speed, prev, pieces, scale,
+        xi = probes(body.kernel_spec(), medium.kernel_spec(), flat, dirs * probe_speed, prev, prev2, pieces, scale,
                     _settings(tol, None), f"body velocity in {getattr(medium, 'name', 'medium')}")
         blocks = [(slice(0, nb), check_finite_result("body velocity", xi) / probe_speed)]
     else:
@@ -130,19 +130,22 @@ _ROWS_PER_PIECE = 8
 _SHAPES_PER_PIECE = 1024
 
 
-def _neighbours(lead: tuple) -> tuple[np.ndarray, int]:
+def _neighbours(lead: tuple) -> tuple[np.ndarray, np.ndarray, int]:
     """Warm-start neighbours of flat shapes with leading shape ``lead``, and the number of ranges.
 
-    Along the last axis shape m starts from m - 1; the first shape of a line from the first of
-    the line before (a grid walked row by row). The number of ranges (about ``_ROWS_PER_PIECE``
-    lines each) depends on ``lead`` only, so the warm starts do not depend on the threads.
+    On a grid (two or more leading axes) shape m starts from the two shapes before it on its line
+    (linear extrapolation); the first shapes of a line from the first shapes of the lines before
+    (the grid is walked line by line). A flat batch starts each shape from the one before. The
+    number of ranges (about ``_ROWS_PER_PIECE`` lines, or ``_SHAPES_PER_PIECE`` shapes, each)
+    depends on ``lead`` only, so the warm starts do not depend on the threads.
     """
     nb = int(np.prod(lead)) if lead else 1
+    idx = np.arange(nb)
     if len(lead) < 2:
-        prev = np.arange(nb) - 1
-        return prev, max(1, -(-nb // _SHAPES_PER_PIECE))
+        return idx - 1, np.full(nb, -1), max(1, -(-nb // _SHAPES_PER_PIECE))
     last = lead[-1]
     lines = nb // last
-    idx = np.arange(nb)
-    prev = np.where(idx % last > 0, idx - 1, idx - last)
-    return prev, max(1, -(-lines // _ROWS_PER_PIECE))
+    col = idx % last
+    prev = np.where(col > 0, idx - 1, idx - last)
+    prev2 = np.where(col > 1, idx - 2, np.where(col == 0, idx - 2 * last, -1))
+    return prev, np.where(prev2 >= 0, prev2, -1), max(1, -(-lines // _ROWS_PER_PIECE))
