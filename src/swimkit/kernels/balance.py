@@ -102,13 +102,13 @@ def medium_pass(kind, c, creep, seg, segv, ds, offsets, starts, x, r, n, lj):
             st += wft
             sn += wfn
             snu += wfn * u
-            diss -= wft * a + wfn * b
             lj[0, e] = w * jtt
             lj[1, e] = w * jtn
             lj[2, e] = w * jnt
             lj[3, e] = w * jnn
         for p in range(n):
             r[p] += seg[0, sg, p] * st + seg[1, sg, p] * sn + seg[2, sg, p] * snu
+        diss -= a * st + b0 * sn + b1 * snu  # sum_e ds (f_t a + f_n (b0 + u b1))
     return diss
 
 

@@ -28,11 +28,11 @@ import math
 import numpy as np
 from numba import njit
 
-from .balance import generalised_force, set_geometry, step_pose
+from .balance import medium_pass, set_geometry, step_pose
 from .bundles import (FAIL_INITIAL, FAIL_STEP, MEDIUM_GRANULAR, MEDIUM_VISCOUS, MODE_COMPLIANT,
                       MODE_PRESCRIBED, OK, TERM_PARAMS, MediumSpec, StepContext, TermSpec,
                       Workspace)
-from .geometry import element_lengths, element_offsets, n_elements, n_segments, segment_starts
+from .geometry import chain_geometry, element_lengths, element_offsets, n_elements, n_segments, segment_starts
 from .linalg import copy1
 from .newton import solve
 from .terms import add_terms
@@ -362,16 +362,24 @@ def state_outputs(b0, b1, t, alpha, qs, pose, body, medium, terms, torques, diss
     nb, n1, nj = alpha.shape
     npar = 3 + nj
     ws = workspace(body, 1.0)
+    chain, dchain, backbone, frame_pose, seg, frame = ws.chain, ws.dchain, ws.backbone, ws.frame_pose, ws.seg, ws.frame
+    segv, ds, offsets, starts, lj = ws.segv, ws.ds, ws.offsets, ws.starts, ws.lj
+    phi, tval, tjq = ws.r, ws.tval, ws.tjq
+    kind, coef = medium.kind, medium.coefficients
+    kinds, params = terms.kinds, terms.params
     zero_jg = np.zeros((npar, 3))
+    for sg in range(segv.shape[0]):
+        for i in range(3):
+            segv[sg, i] = 0.0
     for b in range(b0, b1):
         for k in range(n1):
-            set_geometry(body, alpha[b, k], ws)
-            dissipation[b, k] = generalised_force(ws, medium, 1.0, qs[b, k], ws.r, ws.J, False)
-            if terms.kinds.shape[0] > 0:
+            chain_geometry(alpha[b, k], body, chain, dchain, backbone, frame_pose, seg, frame)
+            dissipation[b, k] = medium_pass(kind, coef, 1.0, seg, segv, ds, offsets, starts, qs[b, k], phi, npar, lj)
+            if kinds.shape[0] > 0:
                 for p in range(npar):
-                    ws.tval[p] = 0.0
-                add_terms(terms.kinds, terms.params, pose[b, k], qs[b, k], t[k], ws.tval, ws.tjq, zero_jg)
+                    tval[p] = 0.0
+                add_terms(kinds, params, pose[b, k], qs[b, k], t[k], tval, tjq, zero_jg)
                 for p in range(npar):
-                    ws.r[p] += ws.tval[p]
+                    phi[p] += tval[p]
             for j in range(nj):
-                torques[b, k, j] = -ws.r[3 + j]
+                torques[b, k, j] = -phi[3 + j]
