@@ -46,6 +46,21 @@ def test_field_needs_two_joints():
         compute_field(sk.Body(n_links=4, elements_per_link=2), sk.preset("viscous"), ShapeGrid(3, 0.5))
 
 
+def test_interpolator_is_scipys_interpolating_bicubic_spline():
+    # The numpy spline of ConnectionField.interpolator (no scipy import at run time) is the spline
+    # of RectBivariateSpline(s=0): tensor-product cubic, not-a-knot ends.
+    from scipy.interpolate import RectBivariateSpline
+
+    field = compute_field(sk.Body(elements_per_link=3), sk.preset("granular"), ShapeGrid(9, 1.2))
+    rng = np.random.default_rng(3)
+    pts = np.concatenate([rng.uniform(-1.2, 1.2, (300, 2)), [[-1.2, -1.2], [1.2, 1.2], [field.axis[1], 0.0]]])
+    for quantity, values in (("curl", field.curl), ("total_curvature", field.total_curvature)):
+        ours = field.interpolator(quantity)(pts)
+        ref = np.stack([RectBivariateSpline(field.axis, field.axis, values[..., k]).ev(pts[:, 0], pts[:, 1])
+                        for k in range(3)], axis=-1)
+        np.testing.assert_allclose(ours, ref, rtol=0, atol=1e-12 * np.max(np.abs(ref)))
+
+
 def test_interpolator_rejects_points_outside_grid():
     field = compute_field(sk.Body(elements_per_link=2), sk.preset("viscous"), ShapeGrid(7, 0.5))
     f = field.interpolator("curl")

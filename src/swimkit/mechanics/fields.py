@@ -151,24 +151,78 @@ class ConnectionField:
 
     def interpolator(self, quantity: str = "curl"):
         """``alpha (..., 2) -> values (..., 3)`` by bicubic splines of ``curl``, ``total_curvature``
-        or ``bracket`` on the grid (for area integrals of gaits inside the grid)."""
-        from scipy.interpolate import RectBivariateSpline
-
+        or ``bracket`` on the grid (for area integrals of gaits inside the grid): the interpolating
+        tensor-product cubic spline with not-a-knot ends (the spline of
+        ``scipy.interpolate.RectBivariateSpline`` with ``s = 0``, here in numpy: no scipy import)."""
         data = {"curl": self.curl, "total_curvature": self.total_curvature, "bracket": self.bracket}
         if quantity not in data:
             raise InputError(f"quantity must be one of {sorted(data)}, got {quantity!r}")
-        values = data[quantity]
-        splines = [RectBivariateSpline(self.axis, self.axis, values[..., k]) for k in range(3)]
+        spline = _BicubicSpline(self.axis, data[quantity])
         lo, hi = self.axis[0], self.axis[-1]
 
         def evaluate(alpha: np.ndarray) -> np.ndarray:
             alpha = np.asarray(alpha, float)
             if np.any(alpha < lo - 1e-12) or np.any(alpha > hi + 1e-12):
                 raise InputError("gait leaves the grid of the field; enlarge --range")
-            out = [s.ev(alpha[..., 0], alpha[..., 1]) for s in splines]
-            return np.stack(out, axis=-1)
+            return spline(alpha[..., 0], alpha[..., 1])
 
         return evaluate
+
+
+def _not_a_knot_second_derivatives(x: np.ndarray) -> np.ndarray:
+    """``S`` (n, n) with ``y'' = S y`` at the nodes ``x`` (n >= 4) of the interpolating cubic spline
+    of values ``y`` with not-a-knot ends (third derivative continuous at ``x[1]`` and ``x[-2]``)."""
+    n = x.size
+    h = np.diff(x)
+    A = np.zeros((n, n))
+    B = np.zeros((n, n))
+    A[0, :3] = -h[1], h[0] + h[1], -h[0]
+    A[-1, -3:] = -h[-1], h[-2] + h[-1], -h[-2]
+    for i in range(1, n - 1):
+        A[i, i - 1:i + 2] = h[i - 1], 2.0 * (h[i - 1] + h[i]), h[i]
+        B[i, i - 1:i + 2] = 6.0 / h[i - 1], -6.0 / h[i - 1] - 6.0 / h[i], 6.0 / h[i]
+    return np.linalg.solve(A, B)
+
+
+class _BicubicSpline:
+    """The interpolating tensor-product cubic spline with not-a-knot ends of ``values`` (n, n, ...)
+    on the square grid ``axis`` (n,): on a cell, ``f = sum_(p, q) [a_p a_q V + c_p a_q V_xx +
+    a_p c_q V_yy + c_p c_q V_xxyy]`` over its corners, with the cubic spline weights ``a = (1 - t,
+    t)``, ``c = ((a^3 - a) h^2 / 6)`` and the nodal second derivatives ``V_xx = S V``, ``V_yy = V
+    S^T``, ``V_xxyy = S V S^T`` of :func:`_not_a_knot_second_derivatives`. On grids of 3 points
+    (where it is not defined) scipy's ``RectBivariateSpline`` raises as before."""
+
+    def __init__(self, axis: np.ndarray, values: np.ndarray) -> None:
+        self.axis = np.asarray(axis, float)
+        if self.axis.size < 4:
+            from scipy.interpolate import RectBivariateSpline
+
+            RectBivariateSpline(self.axis, self.axis, values[..., 0])  # raises: too few points
+        S = _not_a_knot_second_derivatives(self.axis)
+        V = np.asarray(values, float)
+        Vxx = np.einsum("ik,kj...->ij...", S, V)
+        self.tables = (V, Vxx, np.einsum("jl,il...->ij...", S, V), np.einsum("jl,il...->ij...", S, Vxx))
+
+    def _weights(self, x: np.ndarray):
+        ax = self.axis
+        i = np.clip(np.searchsorted(ax, x, side="right") - 1, 0, ax.size - 2)
+        h = ax[i + 1] - ax[i]
+        b = (x - ax[i]) / h
+        a = 1.0 - b
+        return i, (a, b), ((a ** 3 - a) * h * h / 6.0, (b ** 3 - b) * h * h / 6.0)
+
+    def __call__(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        x, y = np.broadcast_arrays(np.asarray(x, float), np.asarray(y, float))
+        i, ax_, cx = self._weights(x)
+        j, ay, cy = self._weights(y)
+        V, Vxx, Vyy, Vxxyy = self.tables
+        out = 0.0
+        for p in (0, 1):
+            for q in (0, 1):
+                ii, jj = i + p, j + q
+                out = out + ((ax_[p] * ay[q])[..., None] * V[ii, jj] + (cx[p] * ay[q])[..., None] * Vxx[ii, jj]
+                             + (ax_[p] * cy[q])[..., None] * Vyy[ii, jj] + (cx[p] * cy[q])[..., None] * Vxxyy[ii, jj])
+        return out
 
 
 def compute_field(body: Body, medium: Medium, grid: ShapeGrid, **connection_kwargs) -> ConnectionField:

@@ -24,7 +24,6 @@ import time
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import minimize
 
 from ..dynamics.forward import simulate
 from ..dynamics.inverse import spring_inverse
@@ -308,6 +307,8 @@ def optimize_command_end_to_end(body: Body, medium: Medium, joints: JointModel, 
         vals = evaluate(np.concatenate(pert)).reshape(nx + 1, nb)
         grad = ((vals[1:] - vals[0]) / h).T  # (B, nx)
         return float(np.sum(vals[0])), grad.ravel()
+
+    from scipy.optimize import minimize  # scipy only where used (the package imports it in ~0.3 s)
 
     res = minimize(fun_and_grad, np.zeros(nb * nx), jac=True, method="L-BFGS-B",
                    options={"maxiter": iterations, "maxfun": iterations * 2})

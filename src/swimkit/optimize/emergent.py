@@ -23,8 +23,6 @@ import time
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.interpolate import RectBivariateSpline
-from scipy.optimize import minimize
 
 from ..errors import ConvergenceError, InputError
 from ..gaits import CircleGait, FourierGait, SampledGait
@@ -137,6 +135,8 @@ class _SplineConnection:
     """Bicubic splines of the six entries of A on the field grid, with first derivatives."""
 
     def __init__(self, fld: ConnectionField) -> None:
+        from scipy.interpolate import RectBivariateSpline  # scipy only where used
+
         ax = fld.axis
         self.splines = [[RectBivariateSpline(ax, ax, fld.connection[..., k, j]) for j in range(2)] for k in range(3)]
 
@@ -227,6 +227,8 @@ def _refine(body: Body, medium: Medium, problem: EmergentProblem, x0: np.ndarray
             {"type": "ineq", "fun": lambda x: np.array([problem.rotation_tol - evaluate(x)[0][2],
                                                       problem.rotation_tol + evaluate(x)[0][2]]),
              "jac": lambda x: np.stack([-evaluate(x)[1][:, 2], evaluate(x)[1][:, 2]])}]
+    from scipy.optimize import minimize  # scipy only where used
+
     res = minimize(lambda x: -evaluate(x)[0][0] / bl, x0, jac=lambda x: -evaluate(x)[1][:, 0] / bl,
                    constraints=cons, method="SLSQP", options={"maxiter": problem.refine_iterations, "ftol": 1e-9})
     return res.x if np.all(box["fun"](res.x) >= -1e-6) else None
@@ -290,6 +292,8 @@ def optimize_emergent_gait(body: Body, medium: Medium, problem: EmergentProblem 
         if s >= 3:
             x0 = x0 + 0.05 * lim * np.random.default_rng(s).standard_normal(nx)
         starts.append(x0)
+
+    from scipy.optimize import minimize  # scipy only where used
 
     results = []
     for x0 in starts:
