@@ -7,6 +7,7 @@ unconverged or non-finite is returned.
 
 from __future__ import annotations
 
+import os
 import threading
 from concurrent.futures import ThreadPoolExecutor
 from typing import Callable
@@ -17,19 +18,20 @@ from ..errors import ConvergenceError
 from ..kernels import batch, bundles, stepper
 from .settings import SolverSettings
 
-_POOL: ThreadPoolExecutor | None = None
+_POOL: tuple[ThreadPoolExecutor, int, int] | None = None  # (pool, size, pid)
 _POOL_LOCK = threading.Lock()
 
 
 def _pool(threads: int) -> ThreadPoolExecutor:
-    """One pool of worker threads, kept across calls (grown when more threads are asked for)."""
+    """One pool of worker threads, kept across calls (grown when more threads are asked for, made
+    anew in a forked process, whose copy of the pool has no threads)."""
     global _POOL
     with _POOL_LOCK:
-        if _POOL is None or _POOL._max_workers < threads:
-            if _POOL is not None:
-                _POOL.shutdown(wait=False)
-            _POOL = ThreadPoolExecutor(threads, thread_name_prefix="swimkit")
-        return _POOL
+        if _POOL is None or _POOL[1] < threads or _POOL[2] != os.getpid():
+            if _POOL is not None and _POOL[2] == os.getpid():
+                _POOL[0].shutdown(wait=False)
+            _POOL = (ThreadPoolExecutor(threads, thread_name_prefix="swimkit"), threads, os.getpid())
+        return _POOL[0]
 
 
 def split(fn: Callable[[int, int], None], n: int, threads: int, pieces: int | None = None) -> None:

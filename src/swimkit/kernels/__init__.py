@@ -15,6 +15,12 @@ math and itself (a test enforces it). Modules, one concept each:
 
 The friendly objects pack themselves into bundles (``kernel_spec()``); :mod:`swimkit.engine`
 drives these kernels over threads and checks every result.
+
+Hot-path conventions (they decide the speed, not the results): a thread's scratch arrays are
+allocated once per kernel call (:class:`.bundles.Workspace`); the per-evaluation code receives
+arrays rather than bundles and makes no further calls, so that numba needs no reference counting
+there; the body's sums run over its straight segments (:mod:`.geometry`); every array handed in
+is C-contiguous and writable (:func:`.bundles.kernel_array`: one compiled specialisation).
 """
 
 from . import balance, batch, bundles, geometry, laws, linalg, newton, stepper, terms
