@@ -1,32 +1,40 @@
-"""Benchmark of the forward dynamics (issue 3): numba kernels vs the numpy reference.
+"""Benchmark of the forward dynamics: the compiled kernels (and, on request, the generic driver).
 
-Run: ``python benchmarks/bench_dynamics.py [--full-numpy]``. Cases (paper robot, preset
-'granular', circle command, cable joints from ``CableJoints.for_command``):
+Run on its own: ``python benchmarks/bench_dynamics.py [--generic]``. Cases (paper robot, preset
+'granular', circle command A = 60 deg, T = 10 s, cable joints from ``CableJoints.for_command`` with
+the joint limit at 75 deg):
 
-* one compliant cycle (G = 0.5, 200 steps), target <= 20 ms;
-* the sweep of 26 G values in [0, 1.25] x 7 cycles as one batch, target <= 5 s.
+* target 3: one unbatched compliant cycle (G = 0.5, 200 steps), <= 4 ms (the whole ``simulate``
+  call: packing, the kernel, the outputs, the Trajectory);
+* target 2: the sweep of 26 G values in [0, 1.25] x 7 cycles as one batch on every core,
+  <= 2 ms per batch member and cycle (whole call / 26 / 7); also on one thread.
 
-The numba timings exclude compilation (the first call is timed separately, as "compile/load").
-The numpy sweep is slow (minutes); by default it is estimated from one cycle of a subset of the
-G values (per trajectory-cycle cost); ``--full-numpy`` runs it for real.
+Compiled timings exclude the first call (loading the cached kernels or compiling them, printed
+apart) and are the best of several runs; other processes on the machine share its cores.
+``--generic`` also times one cycle of the generic numpy driver (slow). Targets 1 and 4 (the
+granular field, start-up): benchmarks/bench_core.py.
 """
 
 from __future__ import annotations
 
 import argparse
+import math
+import os
 import time
 
 import numpy as np
 
 from swimkit.dynamics.forward import simulate
-from swimkit.errors import ConvergenceError
+from swimkit.engine import SolverSettings
 from swimkit.gaits.circle import CircleGait
 from swimkit.geometry.body import Body
 from swimkit.joints.cable import CableJoints
 from swimkit.media.presets import preset
 
-TARGET_CYCLE = 0.020
-TARGET_SWEEP = 5.0
+TARGET_CYCLE = 0.004  # s, target 3
+TARGET_MEMBER_CYCLE = 0.002  # s per batch member and cycle, target 2
+G_SWEEP = np.linspace(0.0, 1.25, 26)
+CYCLES = 7
 
 
 def _best(fn, repeat):
@@ -40,58 +48,43 @@ def _best(fn, repeat):
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--full-numpy", action="store_true", help="run the full numpy sweep (slow)")
+    parser.add_argument("--generic", action="store_true", help="also time one cycle of the generic driver (slow)")
     args = parser.parse_args()
     body = Body.paper_robot()
     medium = preset("granular")
-    command = CircleGait()
-    one = CableJoints.for_command(command, 0.5, medium, body.link_length)
-    G = np.linspace(0.0, 1.25, 26)
-    sweep = CableJoints.for_command(command, G, medium, body.link_length)
+    command = CircleGait(amplitude=math.radians(60), period=10.0)
+    limit = math.radians(75)
+    one = CableJoints.for_command(command, 0.5, medium, 0.1, joint_limit=limit)
+    sweep = CableJoints.for_command(command, G_SWEEP, medium, 0.1, joint_limit=limit)
+    print(f"{os.cpu_count()} cores")
 
     t0 = time.perf_counter()
-    simulate(body, medium, one, command, cycles=1, engine="numba")
-    first = time.perf_counter() - t0
-    print(f"numba first call (compile or cache load): {first:8.2f} s")
+    simulate(body, medium, one, command, cycles=1)
+    print(f"first call (load the cached kernels, or compile them): {time.perf_counter() - t0:8.2f} s")
 
-    t_cycle_nb = _best(lambda: simulate(body, medium, one, command, cycles=1, engine="numba"), 5)
-    t_cycle_np = _best(lambda: simulate(body, medium, one, command, cycles=1, engine="numpy"), 1)
-    print(f"one granular compliant cycle (200 steps, G = 0.5)   target {TARGET_CYCLE * 1e3:6.1f} ms")
-    print(f"  numba: {t_cycle_nb * 1e3:9.1f} ms   {'OK' if t_cycle_nb <= TARGET_CYCLE else 'MISSED'}")
-    print(f"  numpy: {t_cycle_np * 1e3:9.1f} ms   (x{t_cycle_np / t_cycle_nb:.0f} slower)")
+    t_cycle = _best(lambda: simulate(body, medium, one, command, cycles=1), 20)
+    print(f"target 3: one compliant cycle (G = 0.5, 200 steps)        {t_cycle * 1e3:7.2f} ms   target "
+          f"{TARGET_CYCLE * 1e3:.1f} ms   {'ok' if t_cycle <= TARGET_CYCLE else 'OVER'}")
 
-    t_sweep_nb = _best(lambda: simulate(body, medium, sweep, command, cycles=7, engine="numba"), 2)
-    t_serial = _best(lambda: _serial_sweep(body, medium, G, command), 1)
-    print(f"sweep 26 G x 7 cycles (one batch)                   target {TARGET_SWEEP:6.1f} s")
-    print(f"  numba (rows on threads): {t_sweep_nb:7.2f} s   {'OK' if t_sweep_nb <= TARGET_SWEEP else 'MISSED'}")
-    print(f"  numba (one thread):      {t_serial:7.2f} s")
-    if args.full_numpy:
+    simulate(body, medium, sweep, command, cycles=1)
+    t_sweep = _best(lambda: simulate(body, medium, sweep, command, cycles=CYCLES), 3)
+    per = t_sweep / G_SWEEP.size / CYCLES
+    print(f"target 2: sweep 26 G x {CYCLES} cycles, every core               {t_sweep:7.3f} s  = {per * 1e3:.2f} ms "
+          f"per member-cycle   target {TARGET_MEMBER_CYCLE * 1e3:.1f} ms   {'ok' if per <= TARGET_MEMBER_CYCLE else 'OVER'}")
+    one_thread = SolverSettings(threads=1)
+    t_serial = _best(lambda: simulate(body, medium, sweep, command, cycles=CYCLES, settings=one_thread), 2)
+    print(f"          the same on one thread                          {t_serial:7.3f} s  = "
+          f"{t_serial / G_SWEEP.size / CYCLES * 1e3:.2f} ms per member-cycle")
+    progress = []
+    t_prog = _best(lambda: simulate(body, medium, sweep, command, cycles=CYCLES,
+                                    progress=lambda s, n: progress.append(s)), 2)
+    print(f"          with a progress callback (50-step chunks)       {t_prog:7.3f} s")
+
+    if args.generic:
         t0 = time.perf_counter()
-        try:
-            simulate(body, medium, sweep, command, cycles=7, engine="numpy")
-            print(f"  numpy: {time.perf_counter() - t0:7.1f} s")
-        except ConvergenceError as exc:
-            print(f"  numpy: ConvergenceError after {time.perf_counter() - t0:.1f} s: {exc}")
-    else:
-        ok = G[(G < 0.55) | (G >= 1.0)][::3]
-        joints = CableJoints.for_command(command, ok, medium, body.link_length)
-        t0 = time.perf_counter()
-        simulate(body, medium, joints, command, cycles=1, engine="numpy")
-        per = (time.perf_counter() - t0) / ok.size
-        print(f"  numpy: ~{per * 26 * 7:7.1f} s estimated ({per:.2f} s per trajectory-cycle, batch of "
-              f"{ok.size} G values; --full-numpy runs all)")
-
-
-def _serial_sweep(body, medium, G, command):
-    from swimkit.kernels import driver
-
-    joints = CableJoints.for_command(command, G, medium, body.link_length)
-    orig = driver._workers
-    driver._workers = lambda nb: 1
-    try:
-        simulate(body, medium, joints, command, cycles=7, engine="numba")
-    finally:
-        driver._workers = orig
+        simulate(body, medium, one, command, cycles=1, engine="generic")
+        t_gen = time.perf_counter() - t0
+        print(f"generic driver, one cycle: {t_gen:.2f} s (x{t_gen / t_cycle:.0f} the compiled one)")
 
 
 if __name__ == "__main__":
