@@ -18,8 +18,13 @@ import numpy as np
 from ._version import __version__
 
 
+_LEAVES = (str, int, float, bool, type(None))
+
+
 def _plain(value: Any) -> Any:
     """Turn numpy and dataclass values into JSON-serialisable ones."""
+    if type(value) in _LEAVES:  # the common leaves first (exact types: numpy scalars go on below)
+        return value
     if dataclasses.is_dataclass(value) and not isinstance(value, type):
         if hasattr(value, "describe"):
             return _plain(value.describe())

@@ -151,9 +151,11 @@ def simulate(body: Body, medium: Medium, joints: JointModel, command: Gait | lis
     if used == "compiled":
         body_spec, medium_spec, term_spec = body.kernel_spec(), medium.kernel_spec(), pack_terms(terms)
         joint_spec = (joints.kernel_spec(nb, nj) if not rigid else compiled._no_joints(nb, nj))
+        record = (np.empty((nb, n + 1, nj)), np.empty((nb, n + 1)), np.zeros((nb, n + 1), dtype=np.int64))
         compiled.integrate(body_spec, medium_spec, joint_spec, term_spec, t, alpha, qs, pose, psi,
-                           np.ascontiguousarray(psi_dot[:, 0]), method, force_scale, scale, s, rigid, progress)
-        torques, dissipation = compiled.outputs(body_spec, medium_spec, term_spec, t, alpha, qs, pose, s)
+                           np.ascontiguousarray(psi_dot[:, 0]), method, force_scale, scale, s, rigid, progress,
+                           record=record)
+        torques, dissipation = compiled.outputs(body_spec, medium_spec, term_spec, t, alpha, qs, pose, s, record)
     else:
         generic.integrate(body, medium, joints, terms, t, alpha, qs, pose, psi, psi_dot[:, 0].copy(), method,
                           force_scale, scale, s, rigid, progress)

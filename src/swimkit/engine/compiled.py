@@ -39,7 +39,12 @@ def split(fn: Callable[[int, int], None], n: int, threads: int, pieces: int | No
     thread), in order; with ``threads`` > 1 that many threads take the next range as they finish
     one (the kernels release the GIL). The ranges depend on ``pieces`` only, never on which thread
     runs them."""
+    if n <= 0:
+        return
     pieces = max(1, min(n, threads if pieces is None else pieces))
+    if pieces == 1:
+        fn(0, n)
+        return
     bounds = np.linspace(0, n, pieces + 1).round().astype(int)
     ranges = [(int(bounds[i]), int(bounds[i + 1])) for i in range(pieces) if bounds[i + 1] > bounds[i]]
     threads = min(threads, len(ranges))
@@ -174,13 +179,16 @@ def _check(status: np.ndarray, fail_step: np.ndarray, fail_norm: np.ndarray, n: 
 def integrate(body_spec, medium_spec, joint_spec, term_spec, t: np.ndarray, alpha: np.ndarray, qs: np.ndarray,
               pose: np.ndarray, psi: np.ndarray, psi_dot0: np.ndarray, method: str, scale0: np.ndarray,
               scale: np.ndarray, settings: SolverSettings, rigid: bool,
-              progress: Callable[[int, int], None] | None = None, chunk: int | None = None) -> None:
+              progress: Callable[[int, int], None] | None = None, chunk: int | None = None,
+              record: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None) -> None:
     """Run the time loop of a batch in place.
 
     Compliant (``rigid`` False): ``alpha[:, 0]`` holds the initial shape, ``psi`` (B, n + 1, nj) the
     command; fills ``alpha``, ``qs`` (B, n + 1, P) and ``pose`` (B, n + 1, 3) (``pose[:, 0]`` the
     start). Rigid: ``alpha`` and ``qs[..., 3:]`` hold the prescribed shape and shape velocity;
     fills ``qs[..., :3]`` and ``pose``. ``progress(step, n)`` is called per chunk of steps.
+    ``record``: ``(torques, dissipation, filled)`` (B, n + 1, ...) for :func:`outputs`, into which
+    the compliant steps write the outputs they already computed (``filled`` 1 there).
     """
     nb, n1, nj = alpha.shape
     n = n1 - 1
@@ -193,6 +201,9 @@ def integrate(body_spec, medium_spec, joint_spec, term_spec, t: np.ndarray, alph
     if chunk is None:
         chunk = n if progress is None else max(1, min(n, 50))
     sc0 = np.concatenate([np.asarray(scale0, float), np.ones(nj)])
+    if record is None:
+        record = (np.empty((nb, n1, nj)), np.empty((nb, n1)), np.zeros((nb, n1), dtype=np.int64))
+    torques, dissipation, filled = record
     k = 0
     while k < n:
         k1 = min(n, k + chunk)
@@ -203,7 +214,7 @@ def integrate(body_spec, medium_spec, joint_spec, term_spec, t: np.ndarray, alph
         else:
             fn = (lambda b0, b1, k=k, k1=k1: stepper.run_compliant(
                 b0, b1, k, k1, method == "bdf2", h, t, alpha, qs, pose, psi, psi_dot0, sc0, scale, body_spec,
-                medium_spec, joint_spec, term_spec, ks, status, fail_step, fail_norm))
+                medium_spec, joint_spec, term_spec, ks, status, fail_step, fail_norm, torques, dissipation, filled))
         split(fn, nb, threads, nb)  # one row a piece: rows are independent, threads balance
         _check(status, fail_step, fail_norm, n, settings, "rigid-joint balance" if rigid else "compliant balance step")
         if progress is not None:
@@ -217,11 +228,14 @@ def integrate(body_spec, medium_spec, joint_spec, term_spec, t: np.ndarray, alph
 
 
 def outputs(body_spec, medium_spec, term_spec, t: np.ndarray, alpha: np.ndarray, qs: np.ndarray, pose: np.ndarray,
-            settings: SolverSettings) -> tuple[np.ndarray, np.ndarray]:
-    """Joint torques (B, n + 1, nj) N m and dissipation in the medium (B, n + 1) W at every state."""
+            settings: SolverSettings, record: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
+            ) -> tuple[np.ndarray, np.ndarray]:
+    """Joint torques (B, n + 1, nj) N m and dissipation in the medium (B, n + 1) W at every state
+    (``record`` of :func:`integrate`: the states not ``filled`` by the time loop)."""
     nb, n1, nj = alpha.shape
-    torques = np.empty((nb, n1, nj))
-    dissipation = np.empty((nb, n1))
+    if record is None:
+        record = (np.empty((nb, n1, nj)), np.empty((nb, n1)), np.zeros((nb, n1), dtype=np.int64))
+    torques, dissipation, filled = record
     split(lambda b0, b1: stepper.state_outputs(b0, b1, t, alpha, qs, pose, body_spec, medium_spec, term_spec,
-                                               torques, dissipation), nb, settings.n_threads(nb))
+                                               torques, dissipation, filled), nb, settings.n_threads(nb), nb)
     return torques, dissipation

@@ -131,7 +131,9 @@ class Workspace(NamedTuple):
     and tangent. The medium pass: ``segv`` (S, 3) the prescribed shape velocity's part, ``lj``
     (4, E) the law's Jacobian times the lengths (kept for the Jacobian). The joint law:
     ``alpha``, ``tau`` (nj,), ``kmat`` (nj, nj). The force terms: ``g`` (3,), ``tval`` (P,),
-    ``tjq`` (P, P), ``tjg`` (P, 3). Newton: ``r`` .. ``rhs``. The step loops: ``xs`` .. ``uxs``;
+    ``tjq`` (P, P), ``tjg`` (P, 3). The medium alone at the last evaluation of a compliant step:
+    ``phi`` (P,) and ``mstate`` (2,) (its dissipation; 1 where the accepted point was the last
+    evaluated, so that ``phi`` belongs to it). Newton: ``r`` .. ``rhs``. The step loops: ``xs`` .. ``uxs``;
     ``guide`` (2,) the viscous guide's coefficients.
     """
 
@@ -153,6 +155,8 @@ class Workspace(NamedTuple):
     tval: np.ndarray
     tjq: np.ndarray
     tjg: np.ndarray
+    phi: np.ndarray
+    mstate: np.ndarray
     r: np.ndarray
     J: np.ndarray
     tr: np.ndarray

@@ -30,7 +30,9 @@ from .linalg import least_squares_step, scaled_norm, solve_small
 @njit(cache=True, error_model="numpy")
 def solve(ctx, body, medium, joints, terms, settings, ws, x, scale):
     """Solve the balance ``ctx`` from ``x`` (updated in place; with a prescribed shape only
-    ``x[:3]``, the geometry already in ``ws``); returns (converged, norm).
+    ``x[:3]``, the geometry already in ``ws``); returns (converged, norm). A compliant step leaves
+    the medium's generalised force and dissipation at its last evaluation in ``ws.phi`` and
+    ``ws.mstate[0]``, and ``ws.mstate[1]`` = 1 where that was the returned ``x``.
 
     The residual at a point: the geometry of a compliant step's shape, the medium, the joint law,
     the force terms (:mod:`.balance`).
@@ -53,7 +55,7 @@ def solve(ctx, body, medium, joints, terms, settings, ws, x, scale):
     ds, offsets, starts, chain, dchain = ws.ds, ws.offsets, ws.starts, ws.chain, ws.dchain
     backbone, frame_pose, seg, frame, segv, lj = ws.backbone, ws.frame_pose, ws.seg, ws.frame, ws.segv, ws.lj
     alpha, tau, kmat = ws.alpha, ws.tau, ws.kmat
-    g, tval, tjq, tjg = ws.g, ws.tval, ws.tjq, ws.tjg
+    g, tval, tjq, tjg, phi, mstate = ws.g, ws.tval, ws.tjq, ws.tjg, ws.phi, ws.mstate
     r, J, tr, tJ, step, tx, bx, br = ws.r, ws.J, ws.tr, ws.tJ, ws.step, ws.tx, ws.bx, ws.br
     lu, rhs = ws.lu, ws.rhs
     nj = alpha.shape[0]
@@ -82,8 +84,12 @@ def solve(ctx, body, medium, joints, terms, settings, ws, x, scale):
             for j in range(nj):
                 alpha[j] = base[j] + dt * tx[3 + j]
             chain_geometry(alpha, body, chain, dchain, backbone, frame_pose, seg, frame)
-        medium_pass(kind, coef, creep, seg, segv, ds, offsets, starts, tx, tr, n, lj)
-        if compliant:  # the joint torques (the stiffness kept in kmat), as laws.joint_torques
+        diss = medium_pass(kind, coef, creep, seg, segv, ds, offsets, starts, tx, tr, n, lj)
+        if compliant:  # the medium alone (the step's outputs), then the joint torques (as
+            # laws.joint_torques; the stiffness kept in kmat)
+            for i in range(n):
+                phi[i] = tr[i]
+            mstate[0] = diss
             if jkind == JOINT_SPRING:
                 spring_torques(jK, row, alpha, target, tau, kmat)
             else:
@@ -132,6 +138,7 @@ def solve(ctx, body, medium, joints, terms, settings, ws, x, scale):
             if li != -2:
                 it += 1
             if norm < tol or it >= max_iter:
+                mstate[1] = 1.0 if fresh else 0.0
                 break
             if not fresh:  # re-evaluate the accepted point (the same residual, bit for bit)
                 li = -3

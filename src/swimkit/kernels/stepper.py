@@ -54,6 +54,7 @@ def workspace(body, guide_drag_ratio):
                      np.zeros((ns, 4)), np.zeros((ns, 3)), np.zeros((4, ne)),
                      np.zeros(nj), np.zeros(nj), np.zeros((nj, nj)),
                      np.zeros(3), np.zeros(npar), np.zeros((npar, npar)), np.zeros((npar, 3)),
+                     np.zeros(npar), np.zeros(2),
                      np.zeros(npar), np.zeros((npar, npar)), np.zeros(npar), np.zeros((npar, npar)),
                      np.zeros(npar), np.zeros(npar), np.zeros(npar), np.zeros(npar),
                      np.zeros((npar, npar)), np.zeros(npar),
@@ -109,11 +110,13 @@ def solve_state(ctx, body, medium, joints, terms, settings, ws, x, scale, warm):
 
 @njit(cache=True)
 def compliant_row(row, k0, k1, bdf2, h, t, alpha, qs, pose, psi, psi_dot0, scale0, scale, body, medium, joints,
-                  terms, settings, ws, status, fail_step, fail_norm):
+                  terms, settings, ws, status, fail_step, fail_norm, torques, dissipation, filled):
     """Advance compliant trajectory ``row`` over steps k0..k1-1 (arrays (B, n + 1, ...) in place).
 
     With k0 == 0 it first sets ``qs[row, 0]``, the first step's guess: the body velocity at
-    ``alpha[row, 0]`` moving with ``psi_dot0[row]``.
+    ``alpha[row, 0]`` moving with ``psi_dot0[row]``. A step whose solve ended on its last
+    evaluation also records the state's outputs (as :func:`state_outputs`, the same numbers):
+    ``torques[row, k + 1]``, ``dissipation[row, k + 1]``, ``filled[row, k + 1] = 1``.
     """
     nj = alpha.shape[2]
     npar = 3 + nj
@@ -165,6 +168,9 @@ def compliant_row(row, k0, k1, bdf2, h, t, alpha, qs, pose, psi, psi_dot0, scale
             step_pose(ctx, x, gnew)
             for i in range(3):
                 pose[row, k + 1, i] = gnew[i]
+            if ws.mstate[1] == 1.0:  # the medium and the terms were last evaluated at x
+                record_outputs(row, k + 1, ws.phi, ws.tval, ws.mstate[0], terms.kinds.shape[0] > 0, torques,
+                               dissipation, filled)
             continue
         # 4. a violent event within one step: backward-Euler substeps
         for m in settings.substeps:
@@ -177,6 +183,17 @@ def compliant_row(row, k0, k1, bdf2, h, t, alpha, qs, pose, psi, psi_dot0, scale
             fail_step[row] = k + 1
             fail_norm[row] = norm
             return
+
+
+@njit(cache=True)
+def record_outputs(row, k, phi, tval, diss, with_terms, torques, dissipation, filled):
+    """Joint torques ``-(phi + tval)[3:]`` and the dissipation of state ``k`` of ``row``."""
+    nj = torques.shape[2]
+    for j in range(nj):
+        v = phi[3 + j] + tval[3 + j] if with_terms else phi[3 + j]
+        torques[row, k, j] = -v
+    dissipation[row, k] = diss
+    filled[row, k] = 1
 
 
 @njit(cache=True)
@@ -276,13 +293,14 @@ def prescribed_row(row, k0, k1, h, t, alpha, qs, pose, scale, body, medium, join
 
 @njit(cache=True, nogil=True)
 def run_compliant(b0, b1, k0, k1, bdf2, h, t, alpha, qs, pose, psi, psi_dot0, scale0, scale, body, medium, joints,
-                  terms, settings, status, fail_step, fail_norm):
-    """Rows b0..b1-1 of a compliant batch (releases the GIL: rows may run on threads)."""
+                  terms, settings, status, fail_step, fail_norm, torques, dissipation, filled):
+    """Rows b0..b1-1 of a compliant batch (releases the GIL: rows may run on threads); the outputs
+    of the states whose step ended on its last evaluation (:func:`compliant_row`)."""
     ws = workspace(body, settings.guide_drag_ratio)
     for b in range(b0, b1):
         if status[b] == OK:
             compliant_row(b, k0, k1, bdf2, h, t, alpha, qs, pose, psi, psi_dot0, scale0, scale, body, medium, joints,
-                          terms, settings, ws, status, fail_step, fail_norm)
+                          terms, settings, ws, status, fail_step, fail_norm, torques, dissipation, filled)
 
 
 @njit(cache=True, nogil=True)
@@ -356,9 +374,9 @@ def connection_probes(b0, b1, shapes, alpha_dots, prev, prev2, xis, scale, body,
 
 
 @njit(cache=True, nogil=True)
-def state_outputs(b0, b1, t, alpha, qs, pose, body, medium, terms, torques, dissipation):
-    """Joint torques ``-(Phi + terms)[3:]`` (N m) and dissipation in the medium (W) at every
-    stored state of rows b0..b1-1."""
+def state_outputs(b0, b1, t, alpha, qs, pose, body, medium, terms, torques, dissipation, filled):
+    """Joint torques ``-(Phi + terms)[3:]`` (N m) and dissipation in the medium (W) at the stored
+    states of rows b0..b1-1 not ``filled`` yet (by the time loop)."""
     nb, n1, nj = alpha.shape
     npar = 3 + nj
     ws = workspace(body, 1.0)
@@ -373,6 +391,8 @@ def state_outputs(b0, b1, t, alpha, qs, pose, body, medium, terms, torques, diss
             segv[sg, i] = 0.0
     for b in range(b0, b1):
         for k in range(n1):
+            if filled[b, k]:
+                continue
             chain_geometry(alpha[b, k], body, chain, dchain, backbone, frame_pose, seg, frame)
             dissipation[b, k] = medium_pass(kind, coef, 1.0, seg, segv, ds, offsets, starts, qs[b, k], phi, npar, lj)
             if kinds.shape[0] > 0:
