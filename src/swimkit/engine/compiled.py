@@ -7,6 +7,8 @@ unconverged or non-finite is returned.
 
 from __future__ import annotations
 
+import os
+import threading
 from concurrent.futures import ThreadPoolExecutor
 from typing import Callable
 
@@ -16,19 +18,57 @@ from ..errors import ConvergenceError
 from ..kernels import batch, bundles, stepper
 from .settings import SolverSettings
 
+_POOL: tuple[ThreadPoolExecutor, int, int] | None = None  # (pool, size, pid)
+_POOL_LOCK = threading.Lock()
 
-def split(fn: Callable[[int, int], None], n: int, threads: int) -> None:
-    """Call ``fn(b0, b1)`` over ``threads`` contiguous ranges covering ``0..n`` (in threads)."""
-    if threads <= 1 or n <= 1:
+
+def _pool(threads: int) -> ThreadPoolExecutor:
+    """One pool of worker threads, kept across calls (grown when more threads are asked for, made
+    anew in a forked process, whose copy of the pool has no threads)."""
+    global _POOL
+    with _POOL_LOCK:
+        if _POOL is None or _POOL[1] < threads or _POOL[2] != os.getpid():
+            if _POOL is not None and _POOL[2] == os.getpid():
+                _POOL[0].shutdown(wait=False)
+            _POOL = (ThreadPoolExecutor(threads, thread_name_prefix="swimkit"), threads, os.getpid())
+        return _POOL[0]
+
+
+def split(fn: Callable[[int, int], None], n: int, threads: int, pieces: int | None = None) -> None:
+    """Call ``fn(b0, b1)`` over ``pieces`` contiguous ranges covering ``0..n`` (default one per
+    thread), in order; with ``threads`` > 1 that many threads take the next range as they finish
+    one (the kernels release the GIL). The ranges depend on ``pieces`` only, never on which thread
+    runs them."""
+    if n <= 0:
+        return
+    pieces = max(1, min(n, threads if pieces is None else pieces))
+    if pieces == 1:
         fn(0, n)
         return
-    bounds = np.linspace(0, n, threads + 1).round().astype(int)
-    with ThreadPoolExecutor(threads) as pool:
-        list(pool.map(lambda i: fn(int(bounds[i]), int(bounds[i + 1])), range(threads)))
+    bounds = np.linspace(0, n, pieces + 1).round().astype(int)
+    ranges = [(int(bounds[i]), int(bounds[i + 1])) for i in range(pieces) if bounds[i + 1] > bounds[i]]
+    threads = min(threads, len(ranges))
+    if threads <= 1:
+        for b0, b1 in ranges:
+            fn(b0, b1)
+        return
+    todo = iter(ranges)
+    lock = threading.Lock()
+
+    def worker() -> None:
+        while True:
+            with lock:
+                piece = next(todo, None)
+            if piece is None:
+                return
+            fn(*piece)
+
+    futures = [_pool(threads).submit(worker) for _ in range(threads)]
+    for f in futures:
+        f.result()
 
 
-def _c(a: np.ndarray) -> np.ndarray:
-    return np.ascontiguousarray(a, dtype=float)
+_c = bundles.kernel_array
 
 
 def body_velocities(body_spec, medium_spec, alphas: np.ndarray, alpha_dots: np.ndarray, scale: np.ndarray,
@@ -52,6 +92,39 @@ def body_velocities(body_spec, medium_spec, alphas: np.ndarray, alpha_dots: np.n
         worst = float(np.max(norms[bad])) if bad.size else float("nan")
         raise ConvergenceError(f"{what}: Newton did not converge in {settings.max_iter} iterations for {bad.size} "
                                f"of {m} states (worst scaled residual {worst:.3g}, tolerance {settings.tol:g})")
+    return xis
+
+
+def connection_probes(body_spec, medium_spec, shapes: np.ndarray, alpha_dots: np.ndarray, prev: np.ndarray,
+                      prev2: np.ndarray, pieces: int, scale: np.ndarray, settings: SolverSettings,
+                      what: str) -> np.ndarray:
+    """Body velocities (M, D, 3) at shapes (M, nj) moving with each of D shape velocities (D, nj).
+
+    Shape m is first tried from the solutions at its neighbours ``prev[m]`` and ``prev2[m]`` (M,)
+    (< m, or -1: none; extrapolated linearly from both when both are there) that lie in the same
+    of ``pieces`` contiguous ranges of shapes (the ranges, not the threads, fix the warm starts:
+    the result does not depend on the number of threads).
+    """
+    shapes, alpha_dots = _c(shapes), _c(alpha_dots)
+    m, nj = shapes.shape
+    nd = alpha_dots.shape[0]
+    prev, prev2 = _c(prev, np.int64), _c(prev2, np.int64)
+    xis = np.empty((m, nd, 3))
+    status = np.zeros((m, nd), dtype=np.int64)
+    norms = np.zeros((m, nd))
+    full = np.concatenate([np.asarray(scale, float), np.ones(nj)])
+    joints = _no_joints(m, nj)
+    terms = bundles.no_terms()
+    ks = settings.kernel()
+    split(lambda b0, b1: stepper.connection_probes(b0, b1, shapes, alpha_dots, prev, prev2, xis, full, body_spec,
+                                                   medium_spec, joints, terms, ks, status, norms),
+          m, settings.n_threads(max(1, pieces)), pieces)
+    bad = status != bundles.OK
+    if np.any(bad) or not np.all(np.isfinite(xis)):
+        worst = float(np.max(norms[bad])) if np.any(bad) else float("nan")
+        raise ConvergenceError(f"{what}: Newton did not converge in {settings.max_iter} iterations for "
+                               f"{int(np.sum(bad))} of {m * nd} states (worst scaled residual {worst:.3g}, "
+                               f"tolerance {settings.tol:g})")
     return xis
 
 
@@ -106,13 +179,16 @@ def _check(status: np.ndarray, fail_step: np.ndarray, fail_norm: np.ndarray, n: 
 def integrate(body_spec, medium_spec, joint_spec, term_spec, t: np.ndarray, alpha: np.ndarray, qs: np.ndarray,
               pose: np.ndarray, psi: np.ndarray, psi_dot0: np.ndarray, method: str, scale0: np.ndarray,
               scale: np.ndarray, settings: SolverSettings, rigid: bool,
-              progress: Callable[[int, int], None] | None = None, chunk: int | None = None) -> None:
+              progress: Callable[[int, int], None] | None = None, chunk: int | None = None,
+              record: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None) -> None:
     """Run the time loop of a batch in place.
 
     Compliant (``rigid`` False): ``alpha[:, 0]`` holds the initial shape, ``psi`` (B, n + 1, nj) the
     command; fills ``alpha``, ``qs`` (B, n + 1, P) and ``pose`` (B, n + 1, 3) (``pose[:, 0]`` the
     start). Rigid: ``alpha`` and ``qs[..., 3:]`` hold the prescribed shape and shape velocity;
     fills ``qs[..., :3]`` and ``pose``. ``progress(step, n)`` is called per chunk of steps.
+    ``record``: ``(torques, dissipation, filled)`` (B, n + 1, ...) for :func:`outputs`, into which
+    the compliant steps write the outputs they already computed (``filled`` 1 there).
     """
     nb, n1, nj = alpha.shape
     n = n1 - 1
@@ -125,6 +201,9 @@ def integrate(body_spec, medium_spec, joint_spec, term_spec, t: np.ndarray, alph
     if chunk is None:
         chunk = n if progress is None else max(1, min(n, 50))
     sc0 = np.concatenate([np.asarray(scale0, float), np.ones(nj)])
+    if record is None:
+        record = (np.empty((nb, n1, nj)), np.empty((nb, n1)), np.zeros((nb, n1), dtype=np.int64))
+    torques, dissipation, filled = record
     k = 0
     while k < n:
         k1 = min(n, k + chunk)
@@ -135,8 +214,8 @@ def integrate(body_spec, medium_spec, joint_spec, term_spec, t: np.ndarray, alph
         else:
             fn = (lambda b0, b1, k=k, k1=k1: stepper.run_compliant(
                 b0, b1, k, k1, method == "bdf2", h, t, alpha, qs, pose, psi, psi_dot0, sc0, scale, body_spec,
-                medium_spec, joint_spec, term_spec, ks, status, fail_step, fail_norm))
-        split(fn, nb, threads)
+                medium_spec, joint_spec, term_spec, ks, status, fail_step, fail_norm, torques, dissipation, filled))
+        split(fn, nb, threads, nb)  # one row a piece: rows are independent, threads balance
         _check(status, fail_step, fail_norm, n, settings, "rigid-joint balance" if rigid else "compliant balance step")
         if progress is not None:
             for s in range(k + 1, k1 + 1):
@@ -149,11 +228,14 @@ def integrate(body_spec, medium_spec, joint_spec, term_spec, t: np.ndarray, alph
 
 
 def outputs(body_spec, medium_spec, term_spec, t: np.ndarray, alpha: np.ndarray, qs: np.ndarray, pose: np.ndarray,
-            settings: SolverSettings) -> tuple[np.ndarray, np.ndarray]:
-    """Joint torques (B, n + 1, nj) N m and dissipation in the medium (B, n + 1) W at every state."""
+            settings: SolverSettings, record: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
+            ) -> tuple[np.ndarray, np.ndarray]:
+    """Joint torques (B, n + 1, nj) N m and dissipation in the medium (B, n + 1) W at every state
+    (``record`` of :func:`integrate`: the states not ``filled`` by the time loop)."""
     nb, n1, nj = alpha.shape
-    torques = np.empty((nb, n1, nj))
-    dissipation = np.empty((nb, n1))
+    if record is None:
+        record = (np.empty((nb, n1, nj)), np.empty((nb, n1)), np.zeros((nb, n1), dtype=np.int64))
+    torques, dissipation, filled = record
     split(lambda b0, b1: stepper.state_outputs(b0, b1, t, alpha, qs, pose, body_spec, medium_spec, term_spec,
-                                               torques, dissipation), nb, settings.n_threads(nb))
+                                               torques, dissipation, filled), nb, settings.n_threads(nb), nb)
     return torques, dissipation

@@ -47,7 +47,6 @@ def _guide(settings: SolverSettings):
 
 def _residual(body, medium, joints, terms: Sequence, step: _Step, geometry=None) -> Callable:
     """``residual(x, local) -> (r, J)`` of ``step`` (``local`` indexes the subset)."""
-    nj = body.n_joints
 
     def residual(x: np.ndarray, local: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         if step.compliant:

@@ -107,30 +107,56 @@ class Settings(NamedTuple):
     guide_drag_ratio: float
 
 
+def kernel_array(a, dtype=np.float64) -> np.ndarray:
+    """``a`` as the kernels' one array type: C-contiguous, writable, of ``dtype`` (a copy when
+    needed). A read-only or strided array is another type to numba, so another compiled
+    specialisation of every kernel it reaches (compiled or loaded from the cache once more)."""
+    a = np.ascontiguousarray(a, dtype=dtype)
+    return a if a.flags.writeable else a.copy()
+
+
 def no_terms() -> TermSpec:
     """An empty list of force terms."""
     return TermSpec(np.zeros(0, dtype=np.int64), np.zeros((0, TERM_PARAMS)))
 
 
 class Workspace(NamedTuple):
-    """Scratch arrays of one solve (one thread): geometry, projections, joint law, Newton."""
+    """Scratch arrays of one thread (allocated once per kernel call, reused by every solve).
+
+    E elements on S segments, P = 3 + nj unknowns, N links. The body's elements: ``ds`` (E,)
+    lengths, ``offsets`` (E,) positions ``u_e`` along their segments, ``starts`` (S + 1,) the
+    segments' first elements. The geometry of the current shape (:mod:`.geometry`): ``chain``
+    (8, N + 1) and ``dchain`` (2, N + 1, nj) scratch; ``backbone`` (N + 1, 2); ``frame_pose`` (3,);
+    ``seg`` (3, S, P) the projections gt, gn0, gn1 per segment; ``frame`` (S, 4) the segments' r0
+    and tangent. The medium pass: ``segv`` (S, 3) the prescribed shape velocity's part, ``lj``
+    (4, E) the law's Jacobian times the lengths (kept for the Jacobian). The joint law:
+    ``alpha``, ``tau`` (nj,), ``kmat`` (nj, nj). The force terms: ``g`` (3,), ``tval`` (P,),
+    ``tjq`` (P, P), ``tjg`` (P, 3). The medium alone at the last evaluation of a compliant step:
+    ``phi`` (P,) and ``mstate`` (2,) (its dissipation; 1 where the accepted point was the last
+    evaluated, so that ``phi`` belongs to it). Newton: ``r`` .. ``rhs``. The step loops: ``xs`` .. ``uxs``;
+    ``guide`` (2,) the viscous guide's coefficients.
+    """
 
     ds: np.ndarray
-    pos: np.ndarray
-    tan: np.ndarray
-    jac: np.ndarray
+    offsets: np.ndarray
+    starts: np.ndarray
+    chain: np.ndarray
+    dchain: np.ndarray
     backbone: np.ndarray
     frame_pose: np.ndarray
-    gt: np.ndarray
-    gn: np.ndarray
+    seg: np.ndarray
+    frame: np.ndarray
+    segv: np.ndarray
+    lj: np.ndarray
     alpha: np.ndarray
     tau: np.ndarray
     kmat: np.ndarray
     g: np.ndarray
-    dgdq: np.ndarray
     tval: np.ndarray
     tjq: np.ndarray
     tjg: np.ndarray
+    phi: np.ndarray
+    mstate: np.ndarray
     r: np.ndarray
     J: np.ndarray
     tr: np.ndarray
@@ -139,11 +165,21 @@ class Workspace(NamedTuple):
     tx: np.ndarray
     bx: np.ndarray
     br: np.ndarray
-    bJ: np.ndarray
-    xs: np.ndarray
-    x0: np.ndarray
     lu: np.ndarray
     rhs: np.ndarray
+    xs: np.ndarray
+    x0: np.ndarray
+    sx: np.ndarray
+    sbase: np.ndarray
+    starget: np.ndarray
+    zero3: np.ndarray
+    gnew: np.ndarray
+    ubase: np.ndarray
+    utarget: np.ndarray
+    ug: np.ndarray
+    uxi: np.ndarray
+    uxs: np.ndarray
+    guide: np.ndarray
 
 
 class StepContext(NamedTuple):

@@ -28,29 +28,38 @@ import math
 import numpy as np
 from numba import njit
 
-from .balance import generalised_force, set_geometry, step_pose
+from .balance import medium_pass, set_geometry, step_pose
 from .bundles import (FAIL_INITIAL, FAIL_STEP, MEDIUM_GRANULAR, MEDIUM_VISCOUS, MODE_COMPLIANT,
                       MODE_PRESCRIBED, OK, TERM_PARAMS, MediumSpec, StepContext, TermSpec,
                       Workspace)
-from .geometry import element_lengths, n_elements
+from .geometry import chain_geometry, element_lengths, element_offsets, n_elements, n_segments, segment_starts
 from .linalg import copy1
 from .newton import solve
 from .terms import add_terms
 
 
 @njit(cache=True)
-def workspace(body):
-    """Scratch arrays for one thread."""
+def workspace(body, guide_drag_ratio):
+    """Scratch arrays for one thread; ``guide_drag_ratio`` the viscous guide's ``c_perp / c_par``."""
     ne = n_elements(body)
-    nj = body.n_links - 1
+    ns = n_segments(body)
+    nl = body.n_links
+    nj = nl - 1
     npar = 3 + nj
-    return Workspace(element_lengths(body), np.empty((ne, 2)), np.empty((ne, 2)), np.empty((ne, 2, npar)),
-                     np.empty((body.n_links + 1, 2)), np.empty(3), np.empty((ne, npar)), np.empty((ne, npar)),
-                     np.empty(nj), np.empty(nj), np.empty((nj, nj)), np.empty(3), np.empty((3, npar)),
-                     np.empty(npar), np.empty((npar, npar)), np.empty((npar, 3)),
-                     np.empty(npar), np.empty((npar, npar)), np.empty(npar), np.empty((npar, npar)),
-                     np.empty(npar), np.empty(npar), np.empty(npar), np.empty(npar), np.empty((npar, npar)),
-                     np.empty(npar), np.empty(npar), np.empty((npar, npar)), np.empty(npar))
+    guide = np.empty(2)
+    guide[0] = 1.0
+    guide[1] = guide_drag_ratio
+    return Workspace(element_lengths(body), element_offsets(body), segment_starts(body), np.zeros((8, nl + 1)),
+                     np.zeros((2, nl + 1, nj)), np.zeros((nl + 1, 2)), np.zeros(3), np.zeros((3, ns, npar)),
+                     np.zeros((ns, 4)), np.zeros((ns, 3)), np.zeros((4, ne)),
+                     np.zeros(nj), np.zeros(nj), np.zeros((nj, nj)),
+                     np.zeros(3), np.zeros(npar), np.zeros((npar, npar)), np.zeros((npar, 3)),
+                     np.zeros(npar), np.zeros(2),
+                     np.zeros(npar), np.zeros((npar, npar)), np.zeros(npar), np.zeros((npar, npar)),
+                     np.zeros(npar), np.zeros(npar), np.zeros(npar), np.zeros(npar),
+                     np.zeros((npar, npar)), np.zeros(npar),
+                     np.zeros(npar), np.zeros(npar), np.zeros(npar), np.zeros(nj), np.zeros(nj), np.zeros(3),
+                     np.zeros(3), np.zeros(nj), np.zeros(nj), np.zeros(3), np.zeros(3), np.zeros(npar), guide)
 
 
 @njit(cache=True)
@@ -77,19 +86,19 @@ def continuation(ctx, body, medium, joints, terms, settings, ws, x, scale):
 
 @njit(cache=True)
 def solve_state(ctx, body, medium, joints, terms, settings, ws, x, scale, warm):
-    """Robust solve of a prescribed-shape balance (geometry already in ``ws``): from ``x`` if
-    ``warm``, else (and if that fails) from the viscous guide, then continuation."""
+    """Robust solve of a prescribed-shape balance (geometry already in ``ws``; unknown ``x[:3]``):
+    from ``x`` if ``warm``, else (and if that fails) from the viscous guide, then continuation.
+    ``x[3:]`` is set to the prescribed shape velocity."""
+    for j in range(ws.alpha.shape[0]):
+        x[3 + j] = ctx.target[j]
     if warm:
         conv, norm = solve(ctx, body, medium, joints, terms, settings, ws, x, scale)
         if conv:
             return conv, norm
-    nj = ws.alpha.shape[0]
     for i in range(3):
         x[i] = 0.0
-    for j in range(nj):
-        x[3 + j] = ctx.target[j]
     if medium.kind != MEDIUM_VISCOUS or terms.kinds.shape[0] > 0:
-        guide = MediumSpec(MEDIUM_VISCOUS, np.array([1.0, settings.guide_drag_ratio]))
+        guide = MediumSpec(MEDIUM_VISCOUS, ws.guide)
         solve(ctx, body, guide, joints, terms, settings, ws, x, scale)
     copy1(ws.x0, x)
     conv, norm = solve(ctx, body, medium, joints, terms, settings, ws, x, scale)
@@ -101,19 +110,17 @@ def solve_state(ctx, body, medium, joints, terms, settings, ws, x, scale, warm):
 
 @njit(cache=True)
 def compliant_row(row, k0, k1, bdf2, h, t, alpha, qs, pose, psi, psi_dot0, scale0, scale, body, medium, joints,
-                  terms, settings, ws, status, fail_step, fail_norm):
+                  terms, settings, ws, status, fail_step, fail_norm, torques, dissipation, filled):
     """Advance compliant trajectory ``row`` over steps k0..k1-1 (arrays (B, n + 1, ...) in place).
 
     With k0 == 0 it first sets ``qs[row, 0]``, the first step's guess: the body velocity at
-    ``alpha[row, 0]`` moving with ``psi_dot0[row]``.
+    ``alpha[row, 0]`` moving with ``psi_dot0[row]``. A step whose solve ended on its last
+    evaluation also records the state's outputs (as :func:`state_outputs`, the same numbers):
+    ``torques[row, k + 1]``, ``dissipation[row, k + 1]``, ``filled[row, k + 1] = 1``.
     """
     nj = alpha.shape[2]
     npar = 3 + nj
-    x = np.zeros(npar)
-    base = np.empty(nj)
-    target = np.empty(nj)
-    zero3 = np.zeros(3)
-    gnew = np.empty(3)
+    x, base, target, zero3, gnew = ws.sx, ws.sbase, ws.starget, ws.zero3, ws.gnew
     if k0 == 0:
         for j in range(nj):
             base[j] = alpha[row, 0, j]
@@ -161,6 +168,9 @@ def compliant_row(row, k0, k1, bdf2, h, t, alpha, qs, pose, psi, psi_dot0, scale
             step_pose(ctx, x, gnew)
             for i in range(3):
                 pose[row, k + 1, i] = gnew[i]
+            if ws.mstate[1] == 1.0:  # the medium and the terms were last evaluated at x
+                record_outputs(row, k + 1, ws.phi, ws.tval, ws.mstate[0], terms.kinds.shape[0] > 0, torques,
+                               dissipation, filled)
             continue
         # 4. a violent event within one step: backward-Euler substeps
         for m in settings.substeps:
@@ -176,6 +186,17 @@ def compliant_row(row, k0, k1, bdf2, h, t, alpha, qs, pose, psi, psi_dot0, scale
 
 
 @njit(cache=True)
+def record_outputs(row, k, phi, tval, diss, with_terms, torques, dissipation, filled):
+    """Joint torques ``-(phi + tval)[3:]`` and the dissipation of state ``k`` of ``row``."""
+    nj = torques.shape[2]
+    for j in range(nj):
+        v = phi[3 + j] + tval[3 + j] if with_terms else phi[3 + j]
+        torques[row, k, j] = -v
+    dissipation[row, k] = diss
+    filled[row, k] = 1
+
+
+@njit(cache=True)
 def empty_terms():
     """No force terms (the guess of a trajectory's first step is the free balance)."""
     return TermSpec(np.zeros(0, dtype=np.int64), np.zeros((0, TERM_PARAMS)))
@@ -187,12 +208,7 @@ def substeps(row, k, m, h, t, alpha, qs, pose, psi, scale, body, medium, joints,
     pose composed over the substeps. Writes step k + 1 on success; returns (converged, norm)."""
     nj = alpha.shape[2]
     npar = 3 + nj
-    base = np.empty(nj)
-    target = np.empty(nj)
-    g = np.empty(3)
-    gnew = np.empty(3)
-    xi_prev = np.empty(3)
-    xs = np.empty(npar)
+    base, target, g, gnew, xi_prev, xs = ws.ubase, ws.utarget, ws.ug, ws.gnew, ws.uxi, ws.uxs
     for j in range(nj):
         base[j] = alpha[row, k, j]
     for i in range(npar):
@@ -236,11 +252,7 @@ def prescribed_row(row, k0, k1, h, t, alpha, qs, pose, scale, body, medium, join
     """Advance prescribed-shape (rigid) trajectory ``row``: ``alpha`` and ``qs[..., 3:]`` hold the
     shape and shape velocity at every step; solve ``xi`` at steps k0..k1 (k0 == 0: also t_0)."""
     nj = alpha.shape[2]
-    npar = 3 + nj
-    x = np.zeros(npar)
-    base = np.empty(nj)
-    target = np.empty(nj)
-    gnew = np.empty(3)
+    x, base, target, gnew = ws.sx, ws.sbase, ws.starget, ws.gnew
     start = k0
     if k0 == 0:
         for j in range(nj):
@@ -264,9 +276,9 @@ def prescribed_row(row, k0, k1, h, t, alpha, qs, pose, scale, body, medium, join
         set_geometry(body, base, ws)
         for i in range(3):
             x[i] = qs[row, k, i]
-        for j in range(nj):
-            x[3 + j] = target[j]
-        conv, norm = solve_state(ctx, body, medium, joints, terms, settings, ws, x, scale, True)
+        conv, norm = solve(ctx, body, medium, joints, terms, settings, ws, x, scale)  # warm start
+        if not conv:
+            conv, norm = solve_state(ctx, body, medium, joints, terms, settings, ws, x, scale, False)
         if not conv:
             status[row] = FAIL_STEP
             fail_step[row] = k + 1
@@ -281,20 +293,21 @@ def prescribed_row(row, k0, k1, h, t, alpha, qs, pose, scale, body, medium, join
 
 @njit(cache=True, nogil=True)
 def run_compliant(b0, b1, k0, k1, bdf2, h, t, alpha, qs, pose, psi, psi_dot0, scale0, scale, body, medium, joints,
-                  terms, settings, status, fail_step, fail_norm):
-    """Rows b0..b1-1 of a compliant batch (releases the GIL: rows may run on threads)."""
-    ws = workspace(body)
+                  terms, settings, status, fail_step, fail_norm, torques, dissipation, filled):
+    """Rows b0..b1-1 of a compliant batch (releases the GIL: rows may run on threads); the outputs
+    of the states whose step ended on its last evaluation (:func:`compliant_row`)."""
+    ws = workspace(body, settings.guide_drag_ratio)
     for b in range(b0, b1):
         if status[b] == OK:
             compliant_row(b, k0, k1, bdf2, h, t, alpha, qs, pose, psi, psi_dot0, scale0, scale, body, medium, joints,
-                          terms, settings, ws, status, fail_step, fail_norm)
+                          terms, settings, ws, status, fail_step, fail_norm, torques, dissipation, filled)
 
 
 @njit(cache=True, nogil=True)
 def run_prescribed(b0, b1, k0, k1, h, t, alpha, qs, pose, scale, body, medium, joints, terms, settings, status,
                    fail_step, fail_norm):
     """Rows b0..b1-1 of a prescribed-shape batch (releases the GIL)."""
-    ws = workspace(body)
+    ws = workspace(body, settings.guide_drag_ratio)
     for b in range(b0, b1):
         if status[b] == OK:
             prescribed_row(b, k0, k1, h, t, alpha, qs, pose, scale, body, medium, joints, terms, settings, ws, status,
@@ -306,11 +319,9 @@ def body_velocities(b0, b1, alphas, alpha_dots, xis, scale, body, medium, joints
                     stride):
     """Body velocities balancing the medium at independent states b0..b1-1 (no pose, no terms);
     with ``stride > 0`` state m is first tried from the solution of state m - stride."""
-    nj = alphas.shape[1]
-    npar = 3 + nj
-    ws = workspace(body)
-    x = np.empty(npar)
-    zero3 = np.zeros(3)
+    ws = workspace(body, settings.guide_drag_ratio)
+    x = ws.sx
+    zero3 = ws.zero3
     for m in range(b0, b1):
         ctx = StepContext(MODE_PRESCRIBED, alphas[m], 0.0, alpha_dots[m], 0, zero3, zero3, 0.0, 0.0, 1.0)
         set_geometry(body, alphas[m], ws)
@@ -318,8 +329,6 @@ def body_velocities(b0, b1, alphas, alpha_dots, xis, scale, body, medium, joints
         if warm:
             for i in range(3):
                 x[i] = xis[m - stride, i]
-            for j in range(nj):
-                x[3 + j] = alpha_dots[m, j]
         conv, norm = solve_state(ctx, body, medium, joints, terms, settings, ws, x, scale, warm)
         for i in range(3):
             xis[m, i] = x[i]
@@ -328,22 +337,69 @@ def body_velocities(b0, b1, alphas, alpha_dots, xis, scale, body, medium, joints
 
 
 @njit(cache=True, nogil=True)
-def state_outputs(b0, b1, t, alpha, qs, pose, body, medium, terms, torques, dissipation):
-    """Joint torques ``-(Phi + terms)[3:]`` (N m) and dissipation in the medium (W) at every
-    stored state of rows b0..b1-1."""
+def connection_probes(b0, b1, shapes, alpha_dots, prev, prev2, xis, scale, body, medium, joints, terms, settings,
+                      status, norms):
+    """Body velocities ``xis`` (M, D, 3) at shapes b0..b1-1 (M, nj) moving with each of the D
+    shape velocities ``alpha_dots`` (D, nj): the geometry once per shape, the D balances on it.
+
+    Shape m is first tried (as :func:`solve_state` with a warm start) from the solutions at its
+    neighbours, when they lie in b0..m-1 and converged: extrapolated linearly,
+    ``2 xi[prev[m]] - xi[prev2[m]]``, from the two before it on a line of the grid, else from
+    ``xi[prev[m]]`` (-1: no neighbour); else, and where that fails, it is solved cold."""
+    nd = alpha_dots.shape[0]
+    ws = workspace(body, settings.guide_drag_ratio)
+    x = ws.sx
+    zero3 = ws.zero3
+    for m in range(b0, b1):
+        set_geometry(body, shapes[m], ws)
+        pm = prev[m]
+        pm2 = prev2[m]
+        for d in range(nd):
+            ctx = StepContext(MODE_PRESCRIBED, shapes[m], 0.0, alpha_dots[d], 0, zero3, zero3, 0.0, 0.0, 1.0)
+            conv = False
+            if b0 <= pm < m and status[pm, d] == OK:  # warm start (as solve_state, warm)
+                if b0 <= pm2 < m and status[pm2, d] == OK:
+                    for i in range(3):
+                        x[i] = 2.0 * xis[pm, d, i] - xis[pm2, d, i]
+                else:
+                    for i in range(3):
+                        x[i] = xis[pm, d, i]
+                conv, norm = solve(ctx, body, medium, joints, terms, settings, ws, x, scale)
+            if not conv:
+                conv, norm = solve_state(ctx, body, medium, joints, terms, settings, ws, x, scale, False)
+            for i in range(3):
+                xis[m, d, i] = x[i]
+            status[m, d] = OK if conv else FAIL_INITIAL
+            norms[m, d] = norm
+
+
+@njit(cache=True, nogil=True)
+def state_outputs(b0, b1, t, alpha, qs, pose, body, medium, terms, torques, dissipation, filled):
+    """Joint torques ``-(Phi + terms)[3:]`` (N m) and dissipation in the medium (W) at the stored
+    states of rows b0..b1-1 not ``filled`` yet (by the time loop)."""
     nb, n1, nj = alpha.shape
     npar = 3 + nj
-    ws = workspace(body)
+    ws = workspace(body, 1.0)
+    chain, dchain, backbone, frame_pose, seg, frame = ws.chain, ws.dchain, ws.backbone, ws.frame_pose, ws.seg, ws.frame
+    segv, ds, offsets, starts, lj = ws.segv, ws.ds, ws.offsets, ws.starts, ws.lj
+    phi, tval, tjq = ws.r, ws.tval, ws.tjq
+    kind, coef = medium.kind, medium.coefficients
+    kinds, params = terms.kinds, terms.params
     zero_jg = np.zeros((npar, 3))
+    for sg in range(segv.shape[0]):
+        for i in range(3):
+            segv[sg, i] = 0.0
     for b in range(b0, b1):
         for k in range(n1):
-            set_geometry(body, alpha[b, k], ws)
-            dissipation[b, k] = generalised_force(ws.gt, ws.gn, ws.ds, medium, 1.0, qs[b, k], ws.r, ws.J, False)
-            if terms.kinds.shape[0] > 0:
+            if filled[b, k]:
+                continue
+            chain_geometry(alpha[b, k], body, chain, dchain, backbone, frame_pose, seg, frame)
+            dissipation[b, k] = medium_pass(kind, coef, 1.0, seg, segv, ds, offsets, starts, qs[b, k], phi, npar, lj)
+            if kinds.shape[0] > 0:
                 for p in range(npar):
-                    ws.tval[p] = 0.0
-                add_terms(terms, pose[b, k], ws.pos, ws.jac, ws.ds, qs[b, k], t[k], ws.tval, ws.tjq, zero_jg)
+                    tval[p] = 0.0
+                add_terms(kinds, params, pose[b, k], qs[b, k], t[k], tval, tjq, zero_jg)
                 for p in range(npar):
-                    ws.r[p] += ws.tval[p]
+                    phi[p] += tval[p]
             for j in range(nj):
-                torques[b, k, j] = -ws.r[3 + j]
+                torques[b, k, j] = -phi[3 + j]

@@ -24,7 +24,6 @@ import time
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import minimize
 
 from ..dynamics.forward import simulate
 from ..dynamics.inverse import spring_inverse
@@ -384,6 +383,8 @@ def optimize_command_end_to_end(body: Body, medium: Medium, joints: JointModel, 
                 jac[i, :, i, :] = dcon[:, i, :].T
             memo[key] = (dobj.T.ravel(), jac.reshape(nb * n_con, nb * nx))
         return memo[key]
+
+    from scipy.optimize import minimize  # scipy only where used (start-up)
 
     res = minimize(lambda x: float(np.sum(values(x)[0])), np.zeros(nb * nx), method="SLSQP",
                    jac=lambda x: derivatives(x)[0],
