@@ -88,20 +88,6 @@ def least_squares_step(J, r, step, M, x, A, g, n):
             step[i] = 0.0
 
 
-@njit(cache=True, error_model="numpy")
-def newton_direction(J, r, step, M, x, A, g, n):
-    """``step[:n] = -J^-1 r``; for a singular ``J`` the least-squares step of the normal equations
-    with a relative ridge of 1e-14 (zero if even that fails)."""
-    ok = solve_small(J, r, step, M, x, n)
-    if ok:
-        for i in range(n):
-            if not math.isfinite(step[i]):
-                ok = False
-    if not ok:
-        least_squares_step(J, r, step, M, x, A, g, n)
-    for i in range(n):
-        step[i] = -step[i]
-
 
 @njit(cache=True, error_model="numpy")
 def scaled_norm(r, scale, n):
