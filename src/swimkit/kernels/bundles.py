@@ -133,8 +133,8 @@ class Workspace(NamedTuple):
     ``alpha``, ``tau`` (nj,), ``kmat`` (nj, nj). The force terms: ``g`` (3,), ``tval`` (P,),
     ``tjq`` (P, P), ``tjg`` (P, 3). The medium alone at the last evaluation of a compliant step:
     ``phi`` (P,) and ``mstate`` (2,) (its dissipation; 1 where the accepted point was the last
-    evaluated, so that ``phi`` belongs to it). Newton: ``r`` .. ``rhs``. The step loops: ``xs`` .. ``uxs``;
-    ``guide`` (2,) the viscous guide's coefficients.
+    evaluated, so that ``phi`` belongs to it). Newton: ``r`` .. ``rhs``. The step loops: ``xs``
+    .. ``uxs``; ``guide`` (2,) the viscous guide's coefficients.
     """
 
     ds: np.ndarray

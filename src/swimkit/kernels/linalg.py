@@ -1,7 +1,10 @@
 """Small dense linear algebra for the Newton steps (no allocation beyond the workspace).
 
 Each routine works on the leading ``n`` entries (``n x n`` block) of its arrays, so that one
-workspace serves the 3-unknown prescribed-shape balance and the P-unknown compliant step.
+workspace serves the 3-unknown prescribed-shape balance and the P-unknown compliant step. The
+Newton direction (:func:`swimkit.kernels.newton.solve`) is ``-J^-1 r`` by :func:`solve_small`,
+and where ``J`` is singular (or the solution not finite) the least-squares step of
+:func:`least_squares_step`, negated.
 """
 
 from __future__ import annotations
@@ -15,13 +18,6 @@ from numba import njit
 def copy1(dst, src):
     for i in range(src.shape[0]):
         dst[i] = src[i]
-
-
-@njit(cache=True)
-def copy2(dst, src):
-    for i in range(src.shape[0]):
-        for j in range(src.shape[1]):
-            dst[i, j] = src[i, j]
 
 
 @njit(cache=True, error_model="numpy")
@@ -86,21 +82,6 @@ def least_squares_step(J, r, step, M, x, A, g, n):
     if not solve_small(A, g, step, M, x, n):
         for i in range(n):
             step[i] = 0.0
-
-
-@njit(cache=True, error_model="numpy")
-def newton_direction(J, r, step, M, x, A, g, n):
-    """``step[:n] = -J^-1 r``; for a singular ``J`` the least-squares step of the normal equations
-    with a relative ridge of 1e-14 (zero if even that fails)."""
-    ok = solve_small(J, r, step, M, x, n)
-    if ok:
-        for i in range(n):
-            if not math.isfinite(step[i]):
-                ok = False
-    if not ok:
-        least_squares_step(J, r, step, M, x, A, g, n)
-    for i in range(n):
-        step[i] = -step[i]
 
 
 @njit(cache=True, error_model="numpy")

@@ -159,7 +159,7 @@ def solve(ctx, body, medium, joints, terms, settings, ws, x, scale):
                 J[p, 0] += hp * (tjg[p, 0] * cc + tjg[p, 1] * ss)
                 J[p, 1] += hp * (-tjg[p, 0] * ss + tjg[p, 1] * cc)
                 J[p, 2] += hp * tjg[p, 2]
-        # the Newton direction step = -J^-1 r, as linalg.newton_direction
+        # the Newton direction step = -J^-1 r (least squares where J is singular)
         ok = solve_small(J, r, step, lu, rhs, n)
         if ok:
             for i in range(n):
