@@ -69,8 +69,9 @@ def main() -> None:
     simulate(body, medium, sweep, command, cycles=1)
     t_sweep = _best(lambda: simulate(body, medium, sweep, command, cycles=CYCLES), 3)
     per = t_sweep / G_SWEEP.size / CYCLES
+    status = "ok" if per <= TARGET_MEMBER_CYCLE else "OVER"
     print(f"target 2: sweep 26 G x {CYCLES} cycles, every core               {t_sweep:7.3f} s  = {per * 1e3:.2f} ms "
-          f"per member-cycle   target {TARGET_MEMBER_CYCLE * 1e3:.1f} ms   {'ok' if per <= TARGET_MEMBER_CYCLE else 'OVER'}")
+          f"per member-cycle   target {TARGET_MEMBER_CYCLE * 1e3:.1f} ms   {status}")
     one_thread = SolverSettings(threads=1)
     t_serial = _best(lambda: simulate(body, medium, sweep, command, cycles=CYCLES, settings=one_thread), 2)
     print(f"          the same on one thread                          {t_serial:7.3f} s  = "
