@@ -30,6 +30,7 @@ from ..engine import compiled, generic
 from ..environment.terms import ForceTerm, pack_terms
 from ..errors import InputError
 from ..gaits.base import Gait
+from ..kernels.bundles import no_joints
 from ..geometry.body import Body
 from ..joints.base import JointModel
 from ..joints.cable import CableJoints
@@ -150,7 +151,7 @@ def simulate(body: Body, medium: Medium, joints: JointModel, command: Gait | lis
         scale = np.concatenate([force_scale, np.full(nj, max(tau_scale, force_scale[2] * 1e-3))])
     if used == "compiled":
         body_spec, medium_spec, term_spec = body.kernel_spec(), medium.kernel_spec(), pack_terms(terms)
-        joint_spec = (joints.kernel_spec(nb, nj) if not rigid else compiled._no_joints(nb, nj))
+        joint_spec = (joints.kernel_spec(nb, nj) if not rigid else no_joints(nj))
         record = (np.empty((nb, n + 1, nj)), np.empty((nb, n + 1)), np.zeros((nb, n + 1), dtype=np.int64))
         compiled.integrate(body_spec, medium_spec, joint_spec, term_spec, t, alpha, qs, pose, psi,
                            np.ascontiguousarray(psi_dot[:, 0]), method, force_scale, scale, s, rigid, progress,

@@ -81,7 +81,7 @@ def body_velocities(body_spec, medium_spec, alphas: np.ndarray, alpha_dots: np.n
     status = np.zeros(m, dtype=np.int64)
     norms = np.zeros(m)
     full = np.concatenate([np.asarray(scale, float), np.ones(nj)])
-    joints = _no_joints(m, nj)
+    joints = bundles.no_joints(nj)
     terms = bundles.no_terms()
     ks = settings.kernel()
     split(lambda b0, b1: stepper.body_velocities(b0, b1, alphas, alpha_dots, xis, full, body_spec, medium_spec,
@@ -113,7 +113,7 @@ def connection_probes(body_spec, medium_spec, shapes: np.ndarray, alpha_dots: np
     status = np.zeros((m, nd), dtype=np.int64)
     norms = np.zeros((m, nd))
     full = np.concatenate([np.asarray(scale, float), np.ones(nj)])
-    joints = _no_joints(m, nj)
+    joints = bundles.no_joints(nj)
     terms = bundles.no_terms()
     ks = settings.kernel()
     split(lambda b0, b1: stepper.connection_probes(b0, b1, shapes, alpha_dots, prev, prev2, xis, full, body_spec,
@@ -126,12 +126,6 @@ def connection_probes(body_spec, medium_spec, shapes: np.ndarray, alpha_dots: np
                                f"{int(np.sum(bad))} of {m * nd} states (worst scaled residual {worst:.3g}, "
                                f"tolerance {settings.tol:g})")
     return xis
-
-
-def _no_joints(nb: int, nj: int) -> bundles.JointSpec:
-    """A joint bundle for solves that do not use the joint law (prescribed shapes)."""
-    return bundles.JointSpec(bundles.JOINT_SPRING, np.zeros((1, nj, nj)), np.zeros(1), np.ones(nj), 0.0, 0.0,
-                             1.0, 0.0, 0.0)
 
 
 def linear_connection(body_spec, medium_spec, alphas: np.ndarray, settings: SolverSettings) -> np.ndarray:

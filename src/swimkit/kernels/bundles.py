@@ -120,6 +120,12 @@ def no_terms() -> TermSpec:
     return TermSpec(np.zeros(0, dtype=np.int64), np.zeros((0, TERM_PARAMS)))
 
 
+def no_joints(n_joints: int) -> JointSpec:
+    """A joint bundle for solves that do not use the joint law (prescribed shapes, rigid joints)."""
+    return JointSpec(JOINT_SPRING, np.zeros((1, n_joints, n_joints)), np.zeros(1), np.ones(n_joints), 0.0, 0.0,
+                     1.0, 0.0, 0.0)
+
+
 class Workspace(NamedTuple):
     """Scratch arrays of one thread (allocated once per kernel call, reused by every solve).
 
