@@ -141,18 +141,18 @@ def test_simulate_json_contract_viscous(capsys):
 
 
 def test_simulate_drag_ratio_one_gives_no_motion(capsys):
-    d = run_json(capsys, "--drag-ratio", "1", "--amplitude", "45")
+    d = run_json(capsys, "--medium", "viscous", "--drag-ratio", "1", "--amplitude", "45")
     assert abs(d["displacement_per_cycle_bl"]) < 1e-10
     # Without the head the average frame's origin is the drag centroid, which isotropic drag keeps
     # fixed: the translational connection, hence its height function, vanishes identically.
-    d = run_json(capsys, "--drag-ratio", "1", "--amplitude", "45", "--no-head")
+    d = run_json(capsys, "--medium", "viscous", "--drag-ratio", "1", "--amplitude", "45", "--no-head")
     assert abs(d["displacement_per_cycle_bl"]) < 1e-10
     assert abs(d["height_function_prediction_bl"]) < 1e-10
 
 
 def test_simulate_period_does_not_change_displacement(capsys):
-    a = run_json(capsys, "--amplitude", "40", "--period", "10")
-    b = run_json(capsys, "--amplitude", "40", "--period", "2.5")
+    a = run_json(capsys, "--medium", "viscous", "--amplitude", "40", "--period", "10")
+    b = run_json(capsys, "--medium", "viscous", "--amplitude", "40", "--period", "2.5")
     assert a["displacement_per_cycle_bl"] == pytest.approx(b["displacement_per_cycle_bl"], rel=1e-9)
 
 
@@ -168,8 +168,8 @@ def test_simulate_granular_grid_method(capsys):
 
 
 def test_simulate_grid_method_matches_pointwise_viscous(capsys):
-    a = run_json(capsys, "--amplitude", "50")
-    b = run_json(capsys, "--amplitude", "50", "--area-method", "grid")
+    a = run_json(capsys, "--medium", "viscous", "--amplitude", "50")
+    b = run_json(capsys, "--medium", "viscous", "--amplitude", "50", "--area-method", "grid")
     assert b["height_function_prediction_bl"] == pytest.approx(a["height_function_prediction_bl"], rel=5e-3)
     assert b["total_curvature_prediction_bl"] == pytest.approx(a["total_curvature_prediction_bl"], rel=5e-3)
     assert b["displacement_per_cycle_bl"] == a["displacement_per_cycle_bl"]

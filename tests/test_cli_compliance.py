@@ -20,7 +20,7 @@ from swimkit.experiments import FIGURES, reproduce_names
 COMPLIANT_KEYS = ("displacement_per_cycle_bl", "displacement_per_cycle_std_bl", "height_function_prediction_bl",
                   "total_curvature_prediction_bl", "velocity_line_integral_prediction_bl", "rotation_per_cycle_rad",
                   "periodicity_error_deg")
-COARSE = ("--cycles", "3", "--discard", "1", "--steps-per-cycle", "100", "--grid", "15")
+COARSE = ("--cycles", "3", "--discard", "1", "--steps-per-cycle", "100", "--prediction-grid", "15")
 
 
 from cli_helpers import assert_one_line_error, run_json  # noqa: E402
@@ -148,13 +148,14 @@ def test_sweep_writes_three_files_and_refuses_overwrite(tmp_path, capsys):
         assert math.isfinite(r["height_function_prediction_bl"]) and len(r["emergent_amplitude_deg"]) == 2
     assert d["parameters"]["G"] == [0.0, 0.625, 1.25]
     assert (out / "sweep.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
-    table = [r for r in csv.DictReader(l for l in (out / "sweep.csv").read_text().splitlines() if not l.startswith("#"))]
+    table = list(csv.DictReader((out / "sweep.csv").read_text().splitlines()))
+    assert not (out / "sweep.csv").read_text().startswith("#")  # opens with pandas.read_csv as it is
     assert len(table) == 3 and float(table[0]["displacement_per_cycle_bl"]) == pytest.approx(
         rows[0]["displacement_per_cycle_bl"], rel=1e-5)
     import xarray as xr
 
     with xr.open_dataset(out / "sweep.nc", engine="h5netcdf") as ds:
-        assert ds["G"].size == 3 and ds["displacement_per_cycle"].attrs["units"] == "BL"
+        assert ds["G"].size == 3 and ds["displacement_per_cycle_bl"].attrs["units"] == "1"
         assert "provenance_json" in ds.attrs
     before = (out / "sweep.csv").read_text()
     assert_one_line_error(capsys, main(argv), "exists", "--force")

@@ -159,3 +159,26 @@ def test_inverse_round_trip_granular_sampled_command():
     sl = tr.last_cycle()
     err = np.degrees(np.max(np.abs(tr.alpha[0, sl] - CMD.shape(tr.t[sl]))))
     assert err < 0.5
+
+
+@pytest.mark.parametrize("engine", ["compiled", "generic"])
+def test_a_batch_row_gives_the_result_it_has_alone(engine):
+    """Each row of a batch is solved to its own residual scale: a sweep over stiffness (or G) gives
+    every row exactly its unbatched result. (Before the scale was per row, the soft row of a
+    (0.5, 5) N m/rad spring batch was measured against the stiff row's torque scale: its
+    displacement moved by 0.2 % and on 4 elements per link its Newton iteration failed.)"""
+    import swimkit as sk
+    from swimkit.experiments.swimmer import SwimmerConfig
+    from swimkit.gaits import CircleGait
+
+    body, medium = SwimmerConfig(medium="granular", elements_per_link=4).build()
+    cmd = CircleGait(amplitude=np.radians(60), period=10)
+    K = np.array([0.5, 5.0])
+    steps = 100 if engine == "compiled" else 24
+    both = sk.simulate(body, medium, sk.LinearSpring(K=K[:, None, None] * np.eye(2)), cmd, cycles=1,
+                       steps_per_cycle=steps, engine=engine)
+    for i, k in enumerate(K):
+        alone = sk.simulate(body, medium, sk.LinearSpring(K=float(k)), cmd, cycles=1, steps_per_cycle=steps,
+                            engine=engine)
+        np.testing.assert_allclose(both.alpha[i], alone.alpha[0], rtol=0, atol=1e-12)
+        np.testing.assert_allclose(both.pose[i], alone.pose[0], rtol=0, atol=1e-12)

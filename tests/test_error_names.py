@@ -36,7 +36,7 @@ def test_no_library_error_names_a_cli_flag():
     files = sorted(SRC.rglob("*.py"))
     assert len(files) > 30
     for path in files:
-        if path.name == "cli.py":
+        if path.relative_to(SRC).parts[0] == "cli":
             continue
         for line, text in _input_error_texts(ast.parse(path.read_text())):
             if FLAG.search(text):
@@ -86,8 +86,8 @@ def test_flag_message_translates_only_the_listed_parameters():
 
 def test_cli_names_the_flags_of_a_library_error(capsys):
     code = main(["simulate", "--medium", "granular", "--drag-coefficient", "2", "--amplitude", "30"])
-    err = assert_one_line_error(capsys, code, "--drag-ratio", "--drag-coefficient", "--medium 'viscous'")
-    assert "drag_ratio" not in err
+    err = assert_one_line_error(capsys, code, "--drag-coefficient", "--medium viscous")  # refused before the library
+    assert "drag_coefficient" not in err
     code = main(["optimize", "--compliance", "rigid", "--end-to-end"])
     err = assert_one_line_error(capsys, code, "--end-to-end", "--compliance 'rigid'")
     assert "end_to_end" not in err

@@ -198,7 +198,7 @@ def test_compliance_table_file_loads_and_is_byte_identical(compliance_result, tm
     assert filecmp.cmp(tmp_path / "a.nc", tmp_path / "b.nc", shallow=False)
     assert filecmp.cmp(tmp_path / "a.csv", tmp_path / "b.csv", shallow=False)
     with xr.open_dataset(tmp_path / "a.nc", engine="h5netcdf") as ds:  # the table stays at the root
-        assert ds["displacement_per_cycle"].attrs["units"] == "BL" and "created_utc" not in ds.attrs["provenance_json"]
+        assert ds["displacement_per_cycle_bl"].attrs["units"] == "1" and "created_utc" not in ds.attrs["provenance_json"]
 
 
 def _study(circle: compliance.CompliantRunResult) -> optimization.OptimizationStudyResult:
@@ -261,7 +261,7 @@ def test_cli_field_file_is_byte_identical(tmp_path, capsys):
 
 def test_cli_sweep_files_are_byte_identical_and_load(tmp_path, capsys):
     argv = ["sweep", "--medium", "granular", "--G", "0:1:1", "--elements", "4", "--cycles", "2", "--discard", "1",
-            "--steps-per-cycle", "40", "--grid", "5", "--quiet"]
+            "--steps-per-cycle", "40", "--prediction-grid", "9", "--quiet"]
     for name in ("a", "b"):
         assert main([*argv, "--out", str(tmp_path / name), "--json"]) == 0
         printed = json.loads(capsys.readouterr().out)

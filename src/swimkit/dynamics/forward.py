@@ -147,8 +147,13 @@ def simulate(body: Body, medium: Medium, joints: JointModel, command: Gait | lis
     else:
         a0 = psi[:, 0] if alpha0 is None else np.broadcast_to(np.asarray(alpha0, float), (nb, nj))
         alpha[:, 0] = a0
-        tau_scale = float(np.max(np.abs(joints.stiffness(a0, psi[:, 0])))) * max(float(np.max(np.abs(psi))), 0.1)
-        scale = np.concatenate([force_scale, np.full(nj, max(tau_scale, force_scale[2] * 1e-3))])
+        # the joint equations' scale, per batch row (a row's tolerance must not depend on the other
+        # rows of its batch: a sweep gives each row the result it has alone)
+        K = np.abs(np.broadcast_to(joints.stiffness(a0, psi[:, 0]), (nb, nj, nj))).reshape(nb, -1).max(axis=1)
+        tau_scale = K * np.maximum(np.abs(psi).reshape(nb, -1).max(axis=1), 0.1)
+        scale = np.empty((nb, 3 + nj))
+        scale[:, :3] = force_scale
+        scale[:, 3:] = np.maximum(tau_scale, force_scale[2] * 1e-3)[:, None]
     if used == "compiled":
         body_spec, medium_spec, term_spec = body.kernel_spec(), medium.kernel_spec(), pack_terms(terms)
         joint_spec = (joints.kernel_spec(nb, nj) if not rigid else no_joints(nj))

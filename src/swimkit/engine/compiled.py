@@ -195,6 +195,8 @@ def integrate(body_spec, medium_spec, joint_spec, term_spec, t: np.ndarray, alph
     if chunk is None:
         chunk = n if progress is None else max(1, min(n, 50))
     sc0 = np.concatenate([np.asarray(scale0, float), np.ones(nj)])
+    if not rigid:
+        scale = np.ascontiguousarray(np.broadcast_to(np.asarray(scale, float), (nb, qs.shape[-1])))
     if record is None:
         record = (np.empty((nb, n1, nj)), np.empty((nb, n1)), np.zeros((nb, n1), dtype=np.int64))
     torques, dissipation, filled = record

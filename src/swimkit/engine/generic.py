@@ -202,11 +202,13 @@ def integrate(body, medium, joints, terms: Sequence, t: np.ndarray, alpha: np.nd
         x, ok, norm = solve(res, guess, scale, settings)
         if k > 0 and not np.all(ok):
             bad = np.flatnonzero(~ok)
-            xb, okb, nb_ = solve(_residual(body, medium, joints, terms, _take(step, bad)), qs[bad, k], scale, settings)
+            xb, okb, nb_ = solve(_residual(body, medium, joints, terms, _take(step, bad)), qs[bad, k], _rows(scale, bad),
+                                 settings)
             x[bad], ok[bad], norm[bad] = xb, okb, nb_
         if not np.all(ok):
             bad = np.flatnonzero(~ok)
-            xb, okb, nb_ = _continuation(body, medium, joints, terms, _take(step, bad), qs[bad, k], scale, settings)
+            xb, okb, nb_ = _continuation(body, medium, joints, terms, _take(step, bad), qs[bad, k], _rows(scale, bad),
+                                         settings)
             x[bad], ok[bad], norm[bad] = xb, okb, nb_
         alpha[:, k + 1] = base + dt * x[:, 3:]
         qs[:, k + 1] = x
@@ -215,7 +217,7 @@ def integrate(body, medium, joints, terms: Sequence, t: np.ndarray, alpha: np.nd
             bad = np.flatnonzero(~ok)
             for i, m in enumerate(settings.substeps):
                 done, a1, q1, g1, nrm = _substeps(body, medium, joints, terms, bad, k, m, h, t, alpha, qs, pose, psi,
-                                                  scale, settings)
+                                                  _rows(scale, bad), settings)
                 if done:
                     alpha[bad, k + 1], qs[bad, k + 1], pose[bad, k + 1] = a1, q1, g1
                     break
@@ -227,6 +229,12 @@ def integrate(body, medium, joints, terms: Sequence, t: np.ndarray, alpha: np.nd
         if progress is not None:
             progress(k + 1, n)
     qs[:, 0] = qs[:, 1]
+
+
+def _rows(scale: np.ndarray, rows: np.ndarray) -> np.ndarray:
+    """The residual scale of batch rows ``rows`` (a per-row (B, P) scale, or one (P,) for all)."""
+    scale = np.asarray(scale, float)
+    return scale[rows] if scale.ndim == 2 else scale
 
 
 def _substeps(body, medium, joints, terms, bad, k, m, h, t, alpha, qs, pose, psi, scale, settings):

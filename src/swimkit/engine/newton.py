@@ -29,8 +29,8 @@ def solve(residual: Residual, x0: np.ndarray, scale: np.ndarray, settings: Solve
         ``r`` (len(rows), n), ``J`` (len(rows), n, n).
     x0 : array (B, n)
         Starting points.
-    scale : array (n,)
-        Residual scale per equation.
+    scale : array (n,) or (B, n)
+        Residual scale per equation (per row).
     settings : SolverSettings
 
     Returns
@@ -43,6 +43,7 @@ def solve(residual: Residual, x0: np.ndarray, scale: np.ndarray, settings: Solve
     """
     x = np.array(x0, float, copy=True)
     nb = x.shape[0]
+    scale = np.broadcast_to(np.asarray(scale, float), x.shape)
     rows = np.arange(nb)
     lams = np.asarray(settings.backtrack, float)
     tol, arm = settings.tol, settings.armijo
@@ -62,13 +63,13 @@ def solve(residual: Residual, x0: np.ndarray, scale: np.ndarray, settings: Solve
             xa = x[idx]
             new_x = xa + step
             new_r, new_J = residual(new_x, idx)
-            new_n = np.max(np.abs(new_r / scale), axis=1)
+            new_n = np.max(np.abs(new_r / scale[idx]), axis=1)
             bad = ~(((new_n < na * (1 - arm)) | (new_n < tol)) & np.isfinite(new_n))
             if np.any(bad):
                 b = np.flatnonzero(bad)
                 trial = xa[b, None, :] + lams[None, :, None] * step[b, None, :]
                 rt, Jt = residual(trial.reshape(-1, x.shape[1]), np.repeat(idx[b], lams.size))
-                nt = np.max(np.abs(rt / scale), axis=1).reshape(b.size, lams.size)
+                nt = np.max(np.abs(rt / np.repeat(scale[idx[b]], lams.size, axis=0)), axis=1).reshape(b.size, lams.size)
                 nt = np.where(np.isfinite(nt), nt, np.inf)
                 ok = nt < na[b, None] * (1 - arm * lams[None, :])
                 choice = np.where(ok.any(axis=1), np.argmax(ok, axis=1), np.argmin(nt, axis=1))

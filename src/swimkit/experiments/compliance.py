@@ -43,7 +43,7 @@ COMPLIANCE = ("rigid", "spring", "cable")
 PAPER_G = (0.0, 0.25, 0.5, 0.75, 1.0, 1.25)
 
 #: Value of the ``swimkit_format`` attribute of a compliance study file.
-FILE_FORMAT = "swimkit.CompliantRunResult/1"
+FILE_FORMAT = "swimkit.CompliantRunResult/2"
 
 
 @dataclass(frozen=True)
@@ -58,8 +58,9 @@ class CompliantRunConfig:
         Joint model.
     G_values : tuple of float
         Generalized compliance values (cable scheme), dimensionless, >= 0.
-    stiffness : float or None
-        Linear spring stiffness, N m/rad (spring); default 2 tau_ref.
+    stiffness : float, tuple of float or None
+        Linear spring stiffness, N m/rad (spring); default 2 tau_ref. A tuple runs one batch row
+        per value (a stiffness sweep).
     k_skin, k_cable : float or None
         Cable-scheme stiffnesses, N m/rad; defaults 0.05 and 50 tau_ref.
     slack_ratio : float
@@ -82,7 +83,7 @@ class CompliantRunConfig:
     swimmer: SwimmerConfig = field(default_factory=lambda: SwimmerConfig(medium="granular"))
     compliance: str = "cable"
     G_values: tuple[float, ...] = PAPER_G
-    stiffness: float | None = None
+    stiffness: float | tuple[float, ...] | None = None
     k_skin: float | None = None
     k_cable: float | None = None
     slack_ratio: float = 1.5
@@ -108,11 +109,17 @@ class CompliantRunConfig:
         check_int("cycles", self.cycles, 1, 1000)
         check_int("discard", self.discard, 0, self.cycles - 1)
         check_int("steps_per_cycle", self.steps_per_cycle, 16, 100000)
-        check_int("grid", self.grid_points, 5, 401)
+        check_int("grid_points", self.grid_points, 5, 401)
         if self.joint_limit_deg is not None and not 0 < self.joint_limit_deg < 180:
             raise InputError(f"joint_limit_deg must be in (0, 180) deg, got {self.joint_limit_deg!r}",
                              "joint_limit_deg")
-        if self.stiffness is not None:
+        if isinstance(self.stiffness, (tuple, list)):
+            if len(self.stiffness) == 0:
+                raise InputError("stiffness needs at least one value", "stiffness")
+            for k in self.stiffness:
+                check_positive("stiffness", k, "N m/rad")
+            object.__setattr__(self, "stiffness", tuple(float(k) for k in self.stiffness))
+        elif self.stiffness is not None:
             check_positive("stiffness", self.stiffness, "N m/rad")
         if self.k_skin is not None:
             check_nonnegative("k_skin", self.k_skin, "N m/rad")
@@ -130,6 +137,8 @@ class CompliantRunConfig:
             return RigidJoints()
         if self.compliance == "spring":
             speed = float(np.max(np.abs(cmd.sample(256)[2]))) * body_link_length
+            if isinstance(self.stiffness, tuple):
+                return LinearSpring(K=np.asarray(self.stiffness)[:, None, None] * np.eye(2))
             K = 2.0 * torque_scale(medium, body_link_length, speed) if self.stiffness is None else self.stiffness
             return LinearSpring(K=K)
         limit = None if self.joint_limit_deg is None else math.radians(self.joint_limit_deg)
@@ -213,11 +222,12 @@ class CompliantRunResult:
         traj = Trajectory.from_dataset(_open(path, base + "trajectory"))
         fld = ConnectionField.from_dataset(_open(path, base + "field"))
         return cls(config=config, G=ds["G"].values, trajectory=traj,
-                   displacement_mean=ds["displacement_per_cycle"].values,
-                   displacement_std=ds["displacement_per_cycle_std"].values, rotation=ds["rotation_per_cycle"].values,
-                   curl_prediction=ds["height_function_prediction"].values,
-                   total_curvature_prediction=ds["total_curvature_prediction"].values,
-                   velocity_prediction=ds["velocity_line_integral_prediction"].values, field=fld,
+                   displacement_mean=ds["displacement_per_cycle_bl"].values,
+                   displacement_std=ds["displacement_per_cycle_std_bl"].values,
+                   rotation=ds["rotation_per_cycle_rad"].values,
+                   curl_prediction=ds["height_function_prediction_bl"].values,
+                   total_curvature_prediction=ds["total_curvature_prediction_bl"].values,
+                   velocity_prediction=ds["velocity_line_integral_prediction_bl"].values, field=fld,
                    elapsed_s=math.nan, provenance=json.loads(ds.attrs["provenance_json"]))
 
     def plot(self, kind: str = "displacement", ax=None, **kwargs) -> list:
@@ -242,10 +252,15 @@ class CompliantRunResult:
         """One dict per G value, in BL and degrees (the table of ``swimkit sweep``)."""
         amp = np.degrees(self.trajectory.emergent_amplitude())
         per = np.degrees(self.trajectory.periodicity_error())
+        joints = self.trajectory.joints
+        K = None
+        if isinstance(joints, LinearSpring):
+            K = np.broadcast_to(np.asarray(joints.K, float), (self.G.size,) + np.shape(joints.K)[-2:])
         out = []
         for i in range(self.G.size):
             out.append({
                 "G": float(self.G[i]),
+                "stiffness_n_m_per_rad": float(K[i, 0, 0]) if K is not None else math.nan,
                 "displacement_per_cycle_bl": float(self.displacement_mean[i]),
                 "displacement_per_cycle_std_bl": float(self.displacement_std[i]),
                 "rotation_per_cycle_rad": float(self.rotation[i]),
@@ -306,46 +321,87 @@ def load(path) -> CompliantRunResult:
     return CompliantRunResult.from_netcdf(path)
 
 
+#: netCDF attributes of the table's variables (CF style: ``units`` parseable by a units library,
+#: ``long_name`` on every variable). Displacements are per body length: unit "1", the body length
+#: in m is the file attribute ``body_length_m``.
+TABLE_VARIABLES = {
+    "displacement_per_cycle_bl": ("1", "forward displacement per cycle / body length, RFT simulation, mean over "
+                                  "the kept cycles"),
+    "displacement_per_cycle_std_bl": ("1", "standard deviation over the kept cycles of the forward displacement "
+                                      "per cycle / body length"),
+    "rotation_per_cycle_rad": ("rad", "net rotation per cycle, mean over the kept cycles"),
+    "height_function_prediction_bl": ("1", "area integral of the curl (height function) over the emergent loop / "
+                                      "body length"),
+    "total_curvature_prediction_bl": ("1", "area integral of the total curvature over the emergent loop / body "
+                                      "length"),
+    "velocity_line_integral_prediction_bl": ("1", "line integral of the exact body velocity over the last cycle / "
+                                             "body length"),
+    "periodicity_error_deg": ("degree", "largest joint-angle difference between the last two cycles"),
+}
+
+
+def sweep_axis(result: CompliantRunResult) -> tuple[str, np.ndarray]:
+    """The swept quantity: ``("G", values)`` for the cable scheme, ``("stiffness_n_m_per_rad",
+    values)`` for springs."""
+    if result.config.compliance == "cable":
+        return "G", np.asarray(result.G, float)
+    return "stiffness_n_m_per_rad", np.asarray([r["stiffness_n_m_per_rad"] for r in result.rows()], float)
+
+
 def to_dataset(result: CompliantRunResult):
-    """The sweep table as an :class:`xarray.Dataset` with units, provenance and the config (a JSON
-    record, :mod:`swimkit.io.objects`)."""
+    """The sweep table as an :class:`xarray.Dataset`: one variable per key of the JSON rows (same
+    names), CF-style ``units`` and ``long_name``, medium, frame and head as plain attributes, the
+    config (a JSON record, :mod:`swimkit.io.objects`), the parameters and the provenance as JSON
+    attributes."""
     import xarray as xr
 
     rows = result.rows()
-    g = result.G
+    dim, axis = sweep_axis(result)
+    data = {}
+    for key, (units, long_name) in TABLE_VARIABLES.items():
+        data[key] = (dim, np.array([r[key] for r in rows], float), {"units": units, "long_name": long_name})
     amp = np.array([r["emergent_amplitude_deg"] for r in rows])
-    data = {
-        "displacement_per_cycle": ("G", result.displacement_mean, {"units": "BL", "long_name": "RFT simulation, mean over kept cycles"}),
-        "displacement_per_cycle_std": ("G", result.displacement_std, {"units": "BL"}),
-        "rotation_per_cycle": ("G", result.rotation, {"units": "rad"}),
-        "height_function_prediction": ("G", result.curl_prediction, {"units": "BL", "long_name": "area integral of the curl over the emergent loop"}),
-        "total_curvature_prediction": ("G", result.total_curvature_prediction, {"units": "BL"}),
-        "velocity_line_integral_prediction": ("G", result.velocity_prediction, {"units": "BL"}),
-        "emergent_amplitude": (("G", "joint"), amp, {"units": "degree"}),
-    }
-    ds = xr.Dataset(data, coords={"G": ("G", g, {"units": "1", "long_name": "generalized compliance"}),
-                                  "joint": ("joint", np.arange(1, amp.shape[1] + 1))})
-    ds.attrs["swimkit_format"] = FILE_FORMAT
-    ds.attrs["provenance_json"] = json.dumps(result.provenance, default=str)
-    ds.attrs["frame"] = result.config.swimmer.frame
-    ds.attrs["config_json"] = to_json(result.config)
+    data["emergent_amplitude_deg"] = ((dim, "joint"), amp, {"units": "degree", "long_name": "largest |alpha_i| "
+                                                            "over the last cycle (emergent gait)"})
+    coords = {dim: (dim, axis, {"units": "1", "long_name": "generalized compliance G"} if dim == "G" else
+                    {"units": "N m rad-1", "long_name": "series spring stiffness"}),
+              "joint": ("joint", np.arange(1, amp.shape[1] + 1), {"units": "1", "long_name": "joint index from the head"})}
+    if dim == "G":
+        data["stiffness_n_m_per_rad"] = (dim, np.full(axis.size, np.nan), {
+            "units": "N m rad-1", "long_name": "series spring stiffness (NaN: the cable scheme)"})
+    else:
+        data["G"] = (dim, np.asarray(result.G, float), {"units": "1", "long_name": "generalized compliance G "
+                                                        "(NaN: not the cable scheme)"})
+    ds = xr.Dataset(data, coords=coords)
+    sw = result.config.swimmer
+    ds.attrs.update({"swimkit_format": FILE_FORMAT, "medium": sw.medium, "frame": sw.frame, "head": int(sw.head),
+                     "compliance": result.config.compliance, "body_length_m": float(result.trajectory.body_length),
+                     "parameters_json": json.dumps(_plain_json(run_parameters(result))),
+                     "provenance_json": json.dumps(result.provenance, default=str),
+                     "config_json": to_json(result.config)})
     return ds
 
 
+def _plain_json(d):
+    return json.loads(json.dumps(d, default=lambda o: o.tolist() if hasattr(o, "tolist") else str(o)))
+
+
 def write_table(result: CompliantRunResult, csv_path, nc_path=None) -> None:
-    """Write the sweep table as CSV (and, if ``nc_path``, the whole result as netCDF:
-    :meth:`CompliantRunResult.to_netcdf`, the table at the file's root)."""
+    """Write the sweep table as CSV (a header row of the JSON rows' keys, no comment line: it opens
+    with ``pandas.read_csv`` as it is; the emergent amplitudes as ``emergent_amplitude1_deg``,
+    ``emergent_amplitude2_deg``, ...) and, if ``nc_path``, the whole result as netCDF
+    (:meth:`CompliantRunResult.to_netcdf`: the same table at the file's root with units and the
+    provenance)."""
     import csv
 
     rows = result.rows()
     with open(csv_path, "w", newline="") as fh:
-        fh.write(f"# swimkit {result.provenance['swimkit_version']} compliance sweep; frame {result.config.swimmer.frame}; "
-                 "displacements in BL per cycle\n")
         w = csv.writer(fh)
         keys = [k for k in rows[0] if k != "emergent_amplitude_deg"]
-        w.writerow(keys + ["emergent_amplitude1_deg", "emergent_amplitude2_deg"])
+        n = len(rows[0]["emergent_amplitude_deg"])
+        w.writerow(keys + [f"emergent_amplitude{j + 1}_deg" for j in range(n)])
         for r in rows:
-            w.writerow([f"{r[k]:.6g}" for k in keys] + [f"{a:.4g}" for a in r["emergent_amplitude_deg"]])
+            w.writerow([repr(float(r[k])) for k in keys] + [repr(float(a)) for a in r["emergent_amplitude_deg"]])
     if nc_path is not None:
         result.to_netcdf(nc_path)
 

@@ -92,11 +92,12 @@ class FieldFigureResult:
         }
 
 
-def run(config: FieldFigureConfig) -> FieldFigureResult:
-    """Compute the connection and height functions on the config's grid."""
+def run(config: FieldFigureConfig, progress=None) -> FieldFigureResult:
+    """Compute the connection and height functions on the config's grid (``progress(rows_done,
+    rows)`` as blocks of grid rows are done, see :func:`~swimkit.mechanics.fields.compute_field`)."""
     body, medium = config.swimmer.build()
     t0 = time.perf_counter()
-    fld = compute_field(body, medium, config.shape_grid())
+    fld = compute_field(body, medium, config.shape_grid(), progress=progress)
     return FieldFigureResult(config=config, field=fld, elapsed_s=time.perf_counter() - t0)
 
 

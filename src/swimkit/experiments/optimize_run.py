@@ -43,6 +43,7 @@ class OptimizeConfig:
     problem: EmergentProblem = field(default_factory=lambda: EmergentProblem(grid_points=31, refine_iterations=15))
     synthesis: SynthesisSettings = field(default_factory=lambda: SynthesisSettings(iterations=15))
     end_to_end: bool = False
+    stops: bool = True
 
     def __post_init__(self) -> None:
         if self.compliance not in COMPLIANCE:
@@ -109,25 +110,34 @@ def _fourier_dict(g) -> dict:
             "cos": np.degrees(g.cos_coefficients).tolist(), "sin": np.degrees(g.sin_coefficients).tolist()}
 
 
-def run(config: OptimizeConfig) -> OptimizeResult:
-    """Optimise the emergent gait, synthesise its command, verify it (and the end-to-end route)."""
+def run(config: OptimizeConfig, progress=None) -> OptimizeResult:
+    """Optimise the emergent gait, synthesise its command, verify it (and the end-to-end route).
+
+    ``progress``, if given, has ``stage(name, total)`` (called as each stage starts) and is called
+    ``progress(done, total)`` within a stage (e.g. :class:`swimkit.cli.progress.Progress`).
+    """
     t0 = time.perf_counter()
+    stage = progress.stage if progress is not None else (lambda name, total=0: None)
+    stage("optimal emergent gait")
     body, medium = config.swimmer.build()
     limit = math.radians(config.joint_limit_deg)
     problem = config.problem if config.problem.joint_limit == limit else _with_limit(config.problem, limit)
     optimum = optimize_emergent_gait(body, medium, problem)
     if config.compliance == "cable":
         joints = cable_joints_for_target(optimum.gait, config.G, medium, body.link_length, k_skin=config.k_skin,
-                                         k_cable=config.k_cable, slack_ratio=config.slack_ratio, joint_limit=limit)
+                                         k_cable=config.k_cable, slack_ratio=config.slack_ratio,
+                                         joint_limit=limit if config.stops else None)
     elif config.compliance == "spring":
         speed = float(np.max(np.abs(optimum.gait.sample(256)[2]))) * body.link_length
         K = 2.0 * torque_scale(medium, body.link_length, speed) if config.stiffness is None else config.stiffness
         joints = LinearSpring(K=K)
     else:
         joints = RigidJoints()
-    synth = synthesize_commands(body, medium, joints, optimum.gait, config.synthesis)
+    stage("command synthesis", config.synthesis.iterations)
+    synth = synthesize_commands(body, medium, joints, optimum.gait, config.synthesis, progress=progress)
     e2e = None
     if config.end_to_end:
+        stage("end-to-end command optimisation")
         e2e = optimize_command_end_to_end(body, medium, joints, synth.commands, order=2, joint_limit=limit,
                                           steps_per_cycle=config.synthesis.steps_per_cycle, target=optimum.gait,
                                           verify_cycles=config.synthesis.verify_cycles,
@@ -155,8 +165,6 @@ def write_outputs(result: OptimizeResult, out_dir) -> list:
     t = np.arange(n + 1) * cmd.period / n
     path = out_dir / "command.csv"
     with open(path, "w", newline="") as fh:
-        fh.write(f"# swimkit {result.provenance['swimkit_version']} optimised command ({result.synthesis.method}); "
-                 "angles in deg\n")
         w = csv.writer(fh)
         w.writerow(["t_s", "psi1_deg", "psi2_deg", "alpha1_target_deg", "alpha2_target_deg"])
         psi = np.degrees(cmd.shape(t))

@@ -57,26 +57,44 @@ def planned_outputs(names: list[str], with_report: bool = True) -> list[str]:
     return files + ([REPORT] if with_report else [])
 
 
-def run_figure(name: str, out_dir: Path, quick: bool = False) -> FigureRun:
-    """Run and plot one registered figure into ``out_dir`` (created if missing)."""
+def _accepts_progress(func) -> bool:
+    import inspect
+
+    try:
+        return "progress" in inspect.signature(func).parameters
+    except (TypeError, ValueError):
+        return False
+
+
+def run_figure(name: str, out_dir: Path, quick: bool = False, progress=None) -> FigureRun:
+    """Run and plot one registered figure into ``out_dir`` (created if missing).
+
+    ``progress(done, total)`` is handed to the figure's ``run`` when that takes a ``progress``
+    argument (time steps of a simulation, rows of a field).
+    """
     spec = get(name)
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
     config = spec.config(quick)
-    result = spec.run(config)
+    if progress is not None and _accepts_progress(spec.run):
+        result = spec.run(config, progress=progress)
+    else:
+        result = spec.run(config)
     paths = spec.plot(result, out_dir)
     return FigureRun(spec, config, result, list(paths), time.perf_counter() - t0)
 
 
 def reproduce(out_dir: str | Path, names: list[str] | None = None, quick: bool = False,
               progress: Callable[[str], None] | None = None,
-              on_figure: Callable[[int, int, str, "FigureRun | None"], None] | None = None) -> ReproduceResult:
+              on_figure: Callable[[int, int, str, "FigureRun | None"], None] | None = None,
+              step_progress: Callable[[int, int], None] | None = None) -> ReproduceResult:
     """Run ``names`` (default: :func:`~swimkit.experiments.reproduce_names`), then write ``report.md``.
 
     ``progress(message)`` receives a line before and after each figure; ``on_figure(i, n, name,
     run)`` is called with ``run=None`` before figure ``i`` of ``n`` and with its
-    :class:`FigureRun` after it (for a progress bar).
+    :class:`FigureRun` after it (for a progress bar); ``step_progress(done, total)`` within a
+    figure (see :func:`run_figure`).
     """
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -90,7 +108,7 @@ def reproduce(out_dir: str | Path, names: list[str] | None = None, quick: bool =
             on_figure(i, len(names), name, None)
         t1 = time.perf_counter()
         try:
-            runs.append(run_figure(name, out_dir, quick))
+            runs.append(run_figure(name, out_dir, quick, progress=step_progress))
         except SwimkitError as exc:  # a numerical failure: record it, go on with the other figures
             runs.append(FigureRun(get(name), None, None, [], time.perf_counter() - t1, error=str(exc)))
         if progress:

@@ -295,12 +295,13 @@ def prescribed_row(row, k0, k1, h, t, alpha, qs, pose, scale, body, medium, join
 def run_compliant(b0, b1, k0, k1, bdf2, h, t, alpha, qs, pose, psi, psi_dot0, scale0, scale, body, medium, joints,
                   terms, settings, status, fail_step, fail_norm, torques, dissipation, filled):
     """Rows b0..b1-1 of a compliant batch (releases the GIL: rows may run on threads); the outputs
-    of the states whose step ended on its last evaluation (:func:`compliant_row`)."""
+    of the states whose step ended on its last evaluation (:func:`compliant_row`). ``scale``
+    (B, P): each row's residual scale."""
     ws = workspace(body, settings.guide_drag_ratio)
     for b in range(b0, b1):
         if status[b] == OK:
-            compliant_row(b, k0, k1, bdf2, h, t, alpha, qs, pose, psi, psi_dot0, scale0, scale, body, medium, joints,
-                          terms, settings, ws, status, fail_step, fail_norm, torques, dissipation, filled)
+            compliant_row(b, k0, k1, bdf2, h, t, alpha, qs, pose, psi, psi_dot0, scale0, scale[b], body, medium,
+                          joints, terms, settings, ws, status, fail_step, fail_norm, torques, dissipation, filled)
 
 
 @njit(cache=True, nogil=True)

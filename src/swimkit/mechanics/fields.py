@@ -17,7 +17,7 @@ from ..geometry.body import Body
 from ..media.base import Medium
 from ..provenance import provenance
 from ..validation import check_int, check_positive
-from .connection import local_connection
+from .connection import Connection, local_connection
 from .height import lie_bracket
 
 ROWS = ("x", "y", "theta")
@@ -226,11 +226,33 @@ class _BicubicSpline:
         return out
 
 
-def compute_field(body: Body, medium: Medium, grid: ShapeGrid, **connection_kwargs) -> ConnectionField:
-    """Connection, curl, bracket and nonlinearity of ``body`` in ``medium`` on ``grid``."""
+#: Grid rows per block when :func:`compute_field` reports progress.
+PROGRESS_ROWS = 64
+
+
+def compute_field(body: Body, medium: Medium, grid: ShapeGrid, progress=None, **connection_kwargs) -> ConnectionField:
+    """Connection, curl, bracket and nonlinearity of ``body`` in ``medium`` on ``grid``.
+
+    ``progress(rows_done, rows)``, if given, is called as blocks of grid rows are done (the grid
+    is then computed in blocks of :data:`PROGRESS_ROWS` rows; results agree with one call to the
+    solver tolerance, the warm starts of the blocks' first rows being different).
+    """
     if body.n_joints != 2:
         raise InputError(f"shape-space fields need a body with 2 joints, got {body.n_joints}")
-    conn = local_connection(body, medium, grid.points(), **connection_kwargs)
+    points = grid.points()
+    if progress is None:
+        conn = local_connection(body, medium, points, **connection_kwargs)
+    else:
+        n = points.shape[0]
+        A = np.empty(points.shape[:2] + (3, 2))
+        nonlin = np.empty(points.shape[:2])
+        progress(0, n)
+        for start in range(0, n, PROGRESS_ROWS):
+            rows = slice(start, min(start + PROGRESS_ROWS, n))
+            part = local_connection(body, medium, points[rows], **connection_kwargs)
+            A[rows], nonlin[rows] = part.matrix, part.nonlinearity
+            progress(rows.stop, n)
+        conn = Connection(A, nonlin)
     A = conn.matrix
     h = grid.axis[1] - grid.axis[0]
     dA2_d1 = np.gradient(A[..., :, 1], h, axis=0, edge_order=2)

@@ -82,15 +82,17 @@ def plot_emergent_loops(result, G_values=(0.0, 0.25, 0.75, 1.25), axes=None):
 
 def plot_displacement_vs_G(result, ax=None):
     """Displacement per cycle (BL) against G: RFT simulation (with spread) and predictions."""
+    from ..experiments.compliance import sweep_axis
+
     ax = _new_axes(ax, figsize=(4.8, 3.6))
-    G = result.G
+    axis_name, G = sweep_axis(result)
     artists = [ax.errorbar(G, result.displacement_mean, yerr=result.displacement_std, fmt="o-", color="tab:blue",
                            label="RFT simulation", ms=4)]
     artists += ax.plot(G, result.curl_prediction, "s--", color="tab:red", label="height function (curl)", ms=4)
     artists += ax.plot(G, result.total_curvature_prediction, "^:", color="tab:purple", label="total curvature", ms=4)
     artists += ax.plot(G, result.velocity_prediction, "x:", color="tab:gray", label="line integral of exact xi", ms=5)
     ax.axhline(0, color="k", lw=0.6)
-    ax.set_xlabel("generalized compliance G")
+    ax.set_xlabel("generalized compliance G" if axis_name == "G" else "series spring stiffness (N m/rad)")
     ax.set_ylabel("displacement per cycle (BL)")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=7)

@@ -1,0 +1,96 @@
+"""``swimkit optimize``: the optimal emergent gait and the command that realises it."""
+
+from __future__ import annotations
+
+import argparse
+import math
+
+from . import options as opt
+from .common import emit_json
+from .outputs import Outputs
+from .progress import for_args
+from .types import integer_in, range_text
+
+NAME = "optimize"
+HELP = "optimal emergent gait and the command that realises it"
+DESCRIPTION = ("Find the emergent gait of maximal forward displacement inside the joint box and the motor command "
+               "that makes the compliant swimmer realise it, verified by simulation; beside it, the circular "
+               "command of --amplitude through the same joints. --out DIR writes command.csv, for the cable "
+               "scheme cable_commands.csv, and optimize.json.")
+DEFAULT_COMPLIANCE = "cable"
+FILES = ("command.csv", "cable_commands.csv", "optimize.json")
+ORDER = integer_in(1, 20)
+COMMAND_ORDER = integer_in(1, 50)
+ITERATIONS = integer_in(0, 10000)
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    opt.add_medium_body(p)
+    opt.add_compliance(p, default=DEFAULT_COMPLIANCE)
+    opt.add_gait(p)
+    opt.add_run(p)
+    g = p.add_argument_group("optimisation")
+    g.add_argument("--order", type=ORDER, default=3, metavar="N",
+                   help=f"Fourier order of the emergent gait, a count {range_text(ORDER)} (default 3)")
+    g.add_argument("--command-order", type=COMMAND_ORDER, default=10, metavar="N",
+                   help=f"Fourier order of the command, a count {range_text(COMMAND_ORDER)} (default 10, the paper's)")
+    g.add_argument("--iterations", type=ITERATIONS, default=15, metavar="N",
+                   help=f"learning iterations of the command synthesis (cable), a count {range_text(ITERATIONS)} "
+                        "(default 15)")
+    g.add_argument("--no-refine", action="store_true",
+                   help="skip the exact-displacement refinement of the height-function optimum")
+    g.add_argument("--end-to-end", action="store_true",
+                   help="also optimise the command directly on the simulated displacement, for comparison")
+    opt.add_output(p)
+
+
+def run(args) -> int:
+    from ..experiments import compliance, optimize_run
+    from ..optimize.commands import SynthesisSettings
+    from ..optimize.emergent import EmergentProblem
+
+    kind = opt.compliance(args, DEFAULT_COMPLIANCE)
+    opt.refuse_inapplicable(args, opt.medium_rules() + opt.compliance_rules(DEFAULT_COMPLIANCE, limit_any=True))
+    outputs = Outputs(args.force)
+    names = FILES if kind == "cable" else (FILES[0], FILES[2])
+    paths = dict(zip(names, outputs.directory(args.out, "--out", names))) if args.out else {}
+    cycles, discard = opt.cycles_and_discard(args)
+    box = opt.value(args, "joint_limit")
+    stops = opt.joint_limit_deg(args)
+    problem = EmergentProblem(joint_limit=math.radians(box), order=args.order, period=opt.value(args, "period"),
+                              grid_points=opt.value(args, "prediction_grid"), refine=not args.no_refine,
+                              refine_iterations=15)
+    steps = opt.value(args, "steps_per_cycle")
+    config = optimize_run.OptimizeConfig(
+        swimmer=opt.swimmer(args), compliance=kind, G=opt.value(args, "G"), stiffness=args.stiffness,
+        k_skin=args.k_skin, k_cable=args.k_cable, slack_ratio=opt.value(args, "slack_ratio"), joint_limit_deg=box,
+        stops=stops is not None, problem=problem,
+        synthesis=SynthesisSettings(order=args.command_order, iterations=args.iterations, steps_per_cycle=steps,
+                                    verify_cycles=max(cycles, 2), discard=discard),
+        end_to_end=args.end_to_end)
+    progress = for_args(args, NAME)
+    with outputs:
+        result = optimize_run.run(config, progress=progress)
+        progress.close_stage()
+        from .simulate import compliant_config, run_compliant
+
+        circle_config = compliant_config(args, kind, (opt.value(args, "G"),), stiffness=args.stiffness)
+        circle = run_compliant(args, circle_config, progress, f"circular command A = {circle_config.amplitude_deg:g} deg")
+        record = result.to_dict()
+        record["circular_command_amplitude_deg"] = circle_config.amplitude_deg
+        record["circular_command_displacement_per_cycle_bl"] = float(circle.displacement_mean[0])
+        if paths:
+            stage = outputs.staging(args.out)
+            optimize_run.write_outputs(result, stage)
+            record["files"] = [str(p) for p in paths.values()]
+            emit_json(record, stage / "optimize.json")
+        written = outputs.commit()
+    if args.json:
+        emit_json(record)
+    else:
+        print(optimize_run.format_summary(result))
+        print(f"circular command A = {circle_config.amplitude_deg:g} deg through the same joints: "
+              f"{record['circular_command_displacement_per_cycle_bl']:.4f} BL/cycle simulated")
+        if written:
+            print("wrote " + ", ".join(str(p) for p in written))
+    return 0

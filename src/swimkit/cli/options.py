@@ -1,0 +1,248 @@
+"""The shared option groups of every ``swimkit`` command, their defaults and their applicability.
+
+Every option that sets up a run is defined once here, with one name, one range and one default,
+and added to each command that does that run:
+
+- **medium and body** (:func:`add_medium_body`): ``--medium --drag-ratio --drag-coefficient
+  --head/--no-head --frame --link-length --elements``;
+- **compliance** (:func:`add_compliance`): ``--compliance --stiffness --G --k-skin --k-cable
+  --slack-ratio --joint-limit --no-joint-limit``;
+- **gait** (:func:`add_gait`): ``--gait --amplitude --period``;
+- **run** (:func:`add_run`): ``--cycles --discard --steps-per-cycle --prediction-grid``;
+- **output** (:func:`add_output`): ``--out --force --json --quiet``.
+
+Options are parsed with the default ``None`` and resolved here (:func:`resolved`), so that a
+command can tell an option the user typed from a default, refuse a typed option that does not
+apply (:func:`refuse_inapplicable`), and name the typed option in a message.
+"""
+
+from __future__ import annotations
+
+import argparse
+from dataclasses import dataclass
+
+from ..errors import InputError
+from . import types
+
+#: The defaults a user meets, one per option, the same in every command (the paper's robot and
+#: gait: granular medium, T head, 3 x 0.10 m links, circle A = 60 deg, T = 10 s, 7 cycles with
+#: 2 discarded, cable stops at 75 deg).
+DEFAULTS = {
+    "medium": "granular", "frame": "average", "link_length": 0.10, "elements": 12,
+    "gait": "circle", "amplitude": 60.0, "period": 10.0,
+    "G": 0.5, "slack_ratio": 1.5, "joint_limit": 75.0,
+    "cycles": 7, "discard": 2, "steps_per_cycle": 200, "prediction_grid": 41,
+}
+
+AMPLITUDE = types.number_in(0.0, 90.0, "deg")
+PERIOD = types.number_in(0.0, 1e6, "s")
+LINK_LENGTH = types.number_in(0.0, 10.0, "m")
+POSITIVE_RATIO = types.number_in(0.0, None, "dimensionless")
+DRAG = types.number_in(0.0, None, "N s/m^2")
+STIFFNESS = types.number_in(0.0, None, "N m/rad")
+NONNEG_STIFFNESS = types.number_in(0.0, None, "N m/rad", low_open=False)
+G_VALUE = types.number_in(0.0, None, "dimensionless", low_open=False)
+JOINT_LIMIT = types.number_in(0.0, 179.0, "deg")
+ELEMENTS = types.integer_in(1, 10000)
+CYCLES = types.integer_in(1, 1000)
+DISCARD = types.integer_in(0, 999)
+STEPS = types.integer_in(16, 100000)
+PREDICTION_GRID = types.integer_in(9, 401)
+
+
+def _r(value_type) -> str:
+    return types.range_text(value_type)
+
+
+def add_medium_body(p: argparse.ArgumentParser) -> None:
+    """The medium and the body (every command that computes)."""
+    g = p.add_argument_group("medium and body")
+    g.add_argument("--medium", choices=("viscous", "granular"), default=None,
+                   help="RFT medium: granular (the paper's 6 mm plastic spheres preset) or viscous "
+                        "(slender-body drag) (default: granular)")
+    g.add_argument("--drag-ratio", type=POSITIVE_RATIO, default=None, metavar="R",
+                   help=f"viscous only: c_perp / c_par, dimensionless, {_r(POSITIVE_RATIO)} (default 2, the "
+                        "slender-body limit; 1 = isotropic, no net motion)")
+    g.add_argument("--drag-coefficient", type=DRAG, default=None, metavar="C",
+                   help=f"viscous only: tangential drag coefficient c_par, {_r(DRAG)} (default 1; kinematics do "
+                        "not depend on it)")
+    g.add_argument("--head", action=argparse.BooleanOptionalAction, default=True,
+                   help="T-shaped head element of length = diameter (0.075 m) on link 1 (default: on, the "
+                        "paper's robot)")
+    g.add_argument("--frame", choices=("average", "middle"), default=None,
+                   help="body frame: 'average' (the paper's weighted average of link positions and angles) or "
+                        "'middle' (middle link) (default: average)")
+    g.add_argument("--link-length", type=LINK_LENGTH, default=None, metavar="M",
+                   help=f"length of each of the 3 links, {_r(LINK_LENGTH)} (default 0.10; body length BL = 3 x this)")
+    g.add_argument("--elements", type=ELEMENTS, default=None, metavar="N",
+                   help=f"RFT elements per link, a count {_r(ELEMENTS)} (default 12)")
+
+
+def add_compliance(p: argparse.ArgumentParser, choices=("rigid", "spring", "cable"), default: str = "rigid",
+                   swept: bool = False) -> None:
+    """The joint model. ``swept``: ``--G`` and ``--stiffness`` take ``START:STOP:STEP`` ranges."""
+    g = p.add_argument_group("compliance")
+    g.add_argument("--compliance", choices=choices, default=None,
+                   help=f"joint model: rigid (the shape is the command), spring (linear series spring, "
+                        f"--stiffness) or cable (the paper's cable scheme, --G) (default: {default})")
+    if swept:
+        stiffness_range = types.value_range(0.0, True, "N m/rad", "stiffness range")
+        g.add_argument("--G", type=types.parse_G_range, default=None, metavar="START:STOP:STEP", dest="G",
+                       help=f"cable only: generalized compliance values, dimensionless, "
+                            f"{_r(types.parse_G_range)} (START to STOP inclusive in steps of STEP), or one value "
+                            "(e.g. 0:1.25:0.25)")
+        g.add_argument("--stiffness", type=stiffness_range, default=None, metavar="START:STOP:STEP",
+                       help=f"spring only: series spring stiffness values, {_r(stiffness_range)} (START to STOP "
+                            "inclusive in steps of STEP), or one value")
+    else:
+        g.add_argument("--G", type=G_VALUE, default=None, metavar="G",
+                       help=f"cable only: generalized compliance, dimensionless, {_r(G_VALUE)} (default "
+                            f"{DEFAULTS['G']:g}; 0 rigid, 0.5 directionally, 1 bidirectionally compliant)")
+        g.add_argument("--stiffness", type=STIFFNESS, default=None, metavar="NM_PER_RAD",
+                       help=f"spring only: series spring stiffness, {_r(STIFFNESS)} (default 2 tau_ref, the "
+                            "medium's torque scale: (C_S + C_F) L^2 for granular media, c_perp v L^2 for "
+                            "viscous media at the command's peak speed v)")
+    g.add_argument("--k-skin", type=NONNEG_STIFFNESS, default=None, metavar="NM_PER_RAD",
+                   help=f"cable only: skin stiffness, {_r(NONNEG_STIFFNESS)} (default 0.05 tau_ref)")
+    g.add_argument("--k-cable", type=STIFFNESS, default=None, metavar="NM_PER_RAD",
+                   help=f"cable only: stiffness of a taut cable, {_r(STIFFNESS)} (default 50 tau_ref)")
+    g.add_argument("--slack-ratio", type=types.slack_ratio, default=None, metavar="C",
+                   help=f"cable only: slack ratio l0/r, dimensionless, > 1 (default {DEFAULTS['slack_ratio']:g})")
+    g.add_argument("--joint-limit", type=JOINT_LIMIT, default=None, metavar="DEG",
+                   help=f"the robot's joint range +-DEG, {_r(JOINT_LIMIT)} (default {DEFAULTS['joint_limit']:g}, "
+                        "the paper's): the cable scheme's hard stops, and in optimize the box of the optimum")
+    g.add_argument("--no-joint-limit", action="store_true", default=None,
+                   help="cable only: no joint stops in the model of the robot (in optimize the optimum "
+                        "stays inside --joint-limit)")
+
+
+def add_gait(p: argparse.ArgumentParser, amplitude_help: str = "") -> None:
+    """The commanded gait."""
+    g = p.add_argument_group("gait")
+    g.add_argument("--gait", choices=("circle",), default=None,
+                   help="commanded gait family; circle: psi1 = A cos(2 pi t/T), psi2 = A sin(2 pi t/T) "
+                        "(default: circle)")
+    g.add_argument("--amplitude", type=AMPLITUDE, default=None, metavar="DEG",
+                   help=f"circle amplitude A, {_r(AMPLITUDE)} (default {DEFAULTS['amplitude']:g}, the paper's)"
+                        + amplitude_help)
+    g.add_argument("--period", type=PERIOD, default=None, metavar="S",
+                   help=f"gait period T, {_r(PERIOD)} (default {DEFAULTS['period']:g}, the paper's 0.1 Hz)")
+
+
+def add_run(p: argparse.ArgumentParser, cycles_help: str = "") -> None:
+    """The time integration of compliant runs."""
+    g = p.add_argument_group("run")
+    g.add_argument("--cycles", type=CYCLES, default=None, metavar="N",
+                   help=f"cycles simulated, a count {_r(CYCLES)} (default {DEFAULTS['cycles']}, the paper's)"
+                        + cycles_help)
+    g.add_argument("--discard", type=DISCARD, default=None, metavar="N",
+                   help=f"initial cycles dropped as transient, a count {_r(DISCARD)} and < --cycles (default "
+                        f"{DEFAULTS['discard']})")
+    g.add_argument("--steps-per-cycle", type=STEPS, default=None, metavar="N",
+                   help=f"implicit time steps per cycle, a count {_r(STEPS)} (default {DEFAULTS['steps_per_cycle']})")
+    g.add_argument("--prediction-grid", type=PREDICTION_GRID, default=None, metavar="N",
+                   help=f"points per axis of the connection field behind the first-order predictions of "
+                        f"compliant runs, a count {_r(PREDICTION_GRID)} (default {DEFAULTS['prediction_grid']})")
+
+
+def add_output(p: argparse.ArgumentParser, out: str | None = "DIR", out_required: bool = False,
+               out_help: str = "") -> None:
+    """``--out`` (a directory, created if missing, or a file), ``--force``, ``--json``, ``--quiet``."""
+    g = p.add_argument_group("output")
+    if out is not None:
+        g.add_argument("--out", required=out_required, default=None, metavar=out,
+                       help=out_help or ("output directory (path; created if missing)" if out == "DIR"
+                                         else f"output file (path, {out})"))
+    g.add_argument("--force", action="store_true", help="overwrite existing output files")
+    g.add_argument("--json", action="store_true", help="print one JSON object (keys documented in README)")
+    g.add_argument("--quiet", action="store_true", help="no progress bar or progress lines")
+
+
+# ---- resolution -------------------------------------------------------------------------------
+
+def given(args, dest: str) -> bool:
+    """Whether the user typed the option (its parsed value is not the unset ``None``)."""
+    return getattr(args, dest, None) is not None
+
+
+def value(args, dest: str, default=None):
+    """The option's value, or its default (:data:`DEFAULTS` unless ``default`` is given)."""
+    v = getattr(args, dest, None)
+    if v is not None:
+        return v
+    return DEFAULTS.get(dest) if default is None else default
+
+
+@dataclass(frozen=True)
+class Rule:
+    """Options that apply only when ``applies(args)`` holds; ``requirement`` says when, in words."""
+
+    flags: tuple[str, ...]
+    applies: object
+    requirement: str
+
+
+def _dest(flag: str) -> str:
+    return flag.lstrip("-").replace("-", "_")
+
+
+def refuse_inapplicable(args, rules) -> None:
+    """An :class:`InputError` for the first option the user typed that does not apply."""
+    for rule in rules:
+        if rule.applies(args):
+            continue
+        for flag in rule.flags:
+            if given(args, _dest(flag)):
+                raise InputError(f"{flag} applies only {rule.requirement}")
+
+
+def compliance(args, default: str) -> str:
+    return value(args, "compliance", default)
+
+
+def medium_rules() -> list[Rule]:
+    return [Rule(("--drag-ratio", "--drag-coefficient"), lambda a: value(a, "medium") == "viscous",
+                 "to --medium viscous")]
+
+
+def compliance_rules(default: str, limit_any: bool = False) -> list[Rule]:
+    """``--stiffness`` for springs, the cable options for the cable scheme (``limit_any``:
+    ``--joint-limit`` applies to every joint model, as the optimum's box)."""
+    cable = ["--G", "--k-skin", "--k-cable", "--slack-ratio", "--no-joint-limit"]
+    if not limit_any:
+        cable.append("--joint-limit")
+    return [Rule(("--stiffness",), lambda a: compliance(a, default) == "spring", "to --compliance spring"),
+            Rule(tuple(cable), lambda a: compliance(a, default) == "cable", "to --compliance cable")]
+
+
+def swimmer(args):
+    """The :class:`~swimkit.experiments.swimmer.SwimmerConfig` of the medium and body options."""
+    from ..experiments.swimmer import SwimmerConfig
+
+    return SwimmerConfig(medium=value(args, "medium"), drag_ratio=args.drag_ratio,
+                         drag_coefficient=args.drag_coefficient, head=args.head, frame=value(args, "frame"),
+                         link_length=value(args, "link_length"), elements_per_link=value(args, "elements"))
+
+
+def joint_limit_deg(args) -> float | None:
+    """The cable scheme's stops: ``--joint-limit`` (default 75) or None with ``--no-joint-limit``."""
+    if args.no_joint_limit:
+        if given(args, "joint_limit") and getattr(args, "command", "") != "optimize":
+            raise InputError("--joint-limit and --no-joint-limit exclude each other")
+        return None
+    return value(args, "joint_limit")
+
+
+def cycles_and_discard(args, cycles_default: int | None = None) -> tuple[int, int]:
+    """``(--cycles, --discard)``; a message that names the option the user typed when
+    ``--discard`` is not below ``--cycles``."""
+    cycles = value(args, "cycles", cycles_default)
+    discard = value(args, "discard")
+    if discard >= cycles:
+        if given(args, "discard"):
+            raise InputError(f"--discard {discard} must be < --cycles ({cycles}"
+                             f"{'' if given(args, 'cycles') else ', the default'}): no cycle would be kept")
+        raise InputError(f"--cycles {cycles} keeps no cycle after the {discard} discarded by default; give "
+                         f"--cycles >= {discard + 1} or a smaller --discard")
+    return cycles, discard
+

@@ -1,0 +1,58 @@
+"""``swimkit reproduce``: every figure the project can make, and report.md."""
+
+from __future__ import annotations
+
+import argparse
+import argparse as _argparse
+
+from ..errors import InputError
+from . import options as opt
+from .common import emit_json, use_agg
+from .outputs import Outputs
+from .progress import for_args
+
+NAME = "reproduce"
+HELP = "write every figure the project can make, and report.md"
+DESCRIPTION = ("Run the registered figures into DIR and write DIR/report.md with the numbers behind them "
+               "(fig-G, fig-shape and fig-velo come from the compliance run). The files are written to a "
+               "temporary directory inside DIR and moved into place at the end.")
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    opt.add_output(p, out_required=True)
+    p.add_argument("--quick", action="store_true", help=_argparse.SUPPRESS)
+
+
+def run(args) -> int:
+    from ..experiments import reproduce_names
+    from ..experiments.report import REPORT, planned_outputs, reproduce
+
+    names = reproduce_names()
+    outputs = Outputs(args.force)
+    outputs.directory(args.out, "--out", planned_outputs(names))
+    progress = for_args(args, NAME)
+    use_agg()
+
+    def on_figure(i, n, name, run):
+        if run is None:
+            progress.stage(f"[{i}/{n}] {name}")
+        else:
+            progress.close_stage()
+            progress.note(f"[{i}/{n}] {name} {'FAILED' if run.error else 'done'} in {run.elapsed_s:.1f} s")
+
+    with outputs:
+        stage = outputs.staging(args.out)
+        result = reproduce(stage, names=names, quick=args.quick, on_figure=on_figure, step_progress=progress)
+        written = outputs.commit()
+    report = next(p for p in written if p.name == REPORT)
+    if args.json:
+        emit_json({"figures": [{"name": r.spec.name, "files": [str(report.parent / p.name) for p in r.paths],
+                                "elapsed_s": r.elapsed_s, "error": r.error or None} for r in result.runs],
+                   "report": str(report), "elapsed_s": result.elapsed_s, "failed": [r.spec.name for r in result.failed]})
+    else:
+        print(f"reproduce: {len(result.runs)} figure(s) in {result.elapsed_s:.1f} s; report: {report}")
+    if result.failed:
+        names = ", ".join(r.spec.name for r in result.failed)
+        print(f"swimkit reproduce: failed: {names} (see {report})", file=__import__("sys").stderr)
+        return 1
+    return 0
