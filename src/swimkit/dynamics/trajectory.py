@@ -121,6 +121,20 @@ class Trajectory:
         """Mechanical power delivered by the joints, W (B, n)."""
         return np.sum(self.joint_torques * self.alpha_dot, axis=-1)
 
+    def energetics(self, discard: int = 2, mass: float | None = None):
+        """Work, actuator work, elastic energy and efficiencies per cycle
+        (:func:`swimkit.analysis.energetics.trajectory_energetics`; ``mass`` in kg for the cost of
+        transport). Returns a :class:`~swimkit.analysis.energetics.CycleEnergetics`."""
+        from ..analysis.energetics import trajectory_energetics
+
+        return trajectory_energetics(self, discard=discard, mass=mass)[0]
+
+    def power_series(self):
+        """Per-instant powers and elastic energy (:func:`swimkit.analysis.energetics.power_series`)."""
+        from ..analysis.energetics import power_series
+
+        return power_series(self)
+
     def cycle_motion(self) -> np.ndarray:
         """Net motion of each cycle in its start-of-cycle body frame, (B, n_cycles, 3) (m, m, rad)."""
         k = self.steps_per_cycle

@@ -5,15 +5,45 @@ A joint model describes all joints of the body at once and may be batched over p
 of increasing ``alpha_i``; quasi-static balance requires ``torque = tau_env`` (the paper's Eq. 1,
 ``K(alpha) (psi - alpha) = tau_env(alpha, alpha_dot)``). ``stiffness(alpha, psi)`` returns
 ``-d torque / d alpha`` (N m/rad, (..., n, n)), used by the implicit time stepper.
+
+Conservative models also give their potential: ``energy(alpha, psi)`` returns the elastic energy
+``E`` (J) with ``torque = -dE/dalpha`` and the actuators' torques conjugate to the command
+(:class:`JointEnergy`), so that the actuators' power is ``dE/dt + torque . alpha_dot``
+(:mod:`swimkit.analysis.energetics`).
 """
 
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
+from dataclasses import dataclass
 
 import numpy as np
 
+from ..errors import InputError
 from ..media.base import Medium
+
+
+@dataclass(frozen=True)
+class JointEnergy:
+    """Elastic energy and actuator torques of a joint model at states ``(alpha, psi)``.
+
+    Attributes
+    ----------
+    energy : array (...)
+        Elastic energy stored in the joints (springs; skin, cables and stops), J.
+    actuator_torques : array (..., n_actuators)
+        Generalised torque of each actuator conjugate to its joint's command ``psi_j``, N m:
+        actuator k delivers the power ``actuator_torques[..., k] * psi_dot[..., actuator_joints[k]]``.
+    actuator_joints : array (n_actuators,) of int
+        The joint (0-based) each actuator drives.
+    actuator_names : tuple of str
+        e.g. ``"joint 1"`` (a series spring's motor) or ``"joint 1 left cable"``.
+    """
+
+    energy: np.ndarray
+    actuator_torques: np.ndarray
+    actuator_joints: np.ndarray
+    actuator_names: tuple
 
 
 class JointModel(ABC):
@@ -42,6 +72,18 @@ class JointModel(ABC):
     def describe(self) -> dict:
         """Parameters for provenance."""
         return {"type": type(self).__name__}
+
+    def energy(self, alpha: np.ndarray, psi: np.ndarray) -> JointEnergy:
+        """Elastic energy and actuator torques at ``alpha``, ``psi`` (rad); see :class:`JointEnergy`.
+
+        Raises
+        ------
+        InputError
+            For a model without a potential (a state-dependent spring or a user's torque law,
+            which need not be conservative).
+        """
+        raise InputError(f"joints: {type(self).__name__} defines no elastic potential; energetics need "
+                         "RigidJoints, LinearSpring (symmetric K) or CableJoints", "joints")
 
     def kernel_spec(self, batch: int, n_joints: int):
         """The bundle of the compiled joint law (:class:`swimkit.kernels.bundles.JointSpec`) for a
@@ -75,6 +117,30 @@ def compiled_torque(spec, batch_size: int | None, alpha: np.ndarray, psi: np.nda
     kmat = np.empty(flat_a.shape + (nj,))
     joint_law_batch(spec, kernel_array(np.reshape(rows, -1), np.int64), flat_a, flat_p, tau, kmat)
     return tau.reshape(lead + (nj,)), kmat.reshape(lead + (nj, nj))
+
+
+def compiled_energy(spec, batch_size: int | None, alpha: np.ndarray, psi: np.ndarray, n_actuators: int
+                    ) -> tuple[np.ndarray, np.ndarray]:
+    """Elastic energy (...) J and actuator torques (..., n_actuators) N m of a compiled joint law
+    (:func:`swimkit.kernels.laws.joint_energy`); batch rows as in :func:`compiled_torque`."""
+    from ..kernels.batch import joint_energy_batch
+    from ..kernels.bundles import kernel_array
+
+    alpha, psi = np.broadcast_arrays(np.asarray(alpha, float), np.asarray(psi, float))
+    nj = alpha.shape[-1]
+    lead = alpha.shape[:-1]
+    if batch_size is None:
+        rows = np.zeros(lead, dtype=np.int64)
+    else:
+        if len(lead) == 0 or lead[0] != batch_size:
+            raise ValueError(f"a model batched over {batch_size} rows needs states with that leading axis, got {lead}")
+        rows = np.broadcast_to(np.arange(batch_size).reshape((batch_size,) + (1,) * (len(lead) - 1)), lead)
+    flat_a = kernel_array(alpha.reshape(-1, nj))
+    act = np.empty((flat_a.shape[0], n_actuators))
+    energy = np.empty(flat_a.shape[0])
+    joint_energy_batch(spec, kernel_array(np.reshape(rows, -1), np.int64), flat_a,
+                       kernel_array(psi.reshape(-1, nj)), act, energy)
+    return energy.reshape(lead), act.reshape(lead + (n_actuators,))
 
 
 def torque_scale(medium: Medium, link_length: float, speed: float) -> float:

@@ -36,7 +36,7 @@ from ..gaits.base import Gait
 from ..media.base import Medium
 from ..validation import check_nonnegative, check_positive
 from ..kernels.bundles import JOINT_CABLE, JointSpec, kernel_array
-from .base import JointModel, compiled_torque, torque_scale
+from .base import JointEnergy, JointModel, compiled_energy, compiled_torque, torque_scale
 
 #: Defaults in units of the medium's torque scale tau_ref = (C_S + C_F) L^2 (granular;
 #: docs/model.md section 4).
@@ -211,6 +211,26 @@ class CableJoints(JointModel):
     def _law(self, alpha: np.ndarray, psi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         nj = np.shape(alpha)[-1]
         return compiled_torque(self.kernel_spec(self.batch_size or 1, nj), self.batch_size, alpha, psi)
+
+    def energy(self, alpha: np.ndarray, psi: np.ndarray) -> JointEnergy:
+        """Elastic energy of skin, taut cables and stops (J) and the torques of the two cable
+        motors of each joint (left ``2 i``, right ``2 i + 1``), conjugate to ``psi_i``
+        (:func:`swimkit.kernels.laws.joint_energy`). Each motor reels its cable in at
+        ``-dL/dt`` against the cable tension, so its power is ``tension * (-dL/dt)``."""
+        nj = np.shape(alpha)[-1]
+        e, act = compiled_energy(self.kernel_spec(self.batch_size or 1, nj), self.batch_size, alpha, psi, 2 * nj)
+        names = tuple(f"joint {i + 1} {side} cable" for i in range(nj) for side in ("left", "right"))
+        return JointEnergy(e, act, np.repeat(np.arange(nj), 2), names)
+
+    def cable_tensions(self, alpha: np.ndarray, psi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Tensions of the left and right cables (N, (..., n) each, >= 0): a taut cable stretched by
+        ``r x`` (``x`` its excess joint angle past the bound) pulls with ``k_cable x / r``, the
+        pulley radius ``r`` turning the joint-space stiffness into a cable stiffness
+        ``k_cable / r^2`` (N/m)."""
+        lo, hi = self.region(psi)
+        alpha = np.asarray(alpha, float)
+        r = self.pulley_radius
+        return (self.k_cable * np.maximum(alpha - hi, 0.0) / r, self.k_cable * np.maximum(lo - alpha, 0.0) / r)
 
     def engagement(self, alpha: np.ndarray, psi: np.ndarray) -> np.ndarray:
         """+1 where the right (lower-bound) cable is taut, -1 for the left one, 0 inside, 2 both."""

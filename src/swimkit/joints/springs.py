@@ -10,7 +10,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..kernels.bundles import JOINT_SPRING, JointSpec, kernel_array
-from .base import JointModel, compiled_torque
+from .base import JointEnergy, JointModel, compiled_energy, compiled_torque
 
 
 def _as_matrix(K: np.ndarray | float, n: int = 2) -> np.ndarray:
@@ -82,6 +82,16 @@ class LinearSpring(JointModel):
 
     def stiffness(self, alpha: np.ndarray, psi: np.ndarray) -> np.ndarray:
         return np.broadcast_to(self.K, np.shape(alpha)[:-1] + self.K.shape[-2:])
+
+    def energy(self, alpha: np.ndarray, psi: np.ndarray) -> JointEnergy:
+        """``E = (psi - alpha) . K (psi - alpha) / 2`` J; one motor per joint in series with its
+        spring, actuator torque ``K (psi - alpha)`` (the spring's torque). Needs a symmetric K
+        (an asymmetric one has no potential)."""
+        if not np.allclose(self.K, np.swapaxes(self.K, -1, -2), rtol=1e-12, atol=0.0):
+            raise InputError("joints: a LinearSpring with an asymmetric K has no elastic potential", "K")
+        nj = self.K.shape[-1]
+        e, act = compiled_energy(self.kernel_spec(self.batch_size or 1, nj), self.batch_size, alpha, psi, nj)
+        return JointEnergy(e, act, np.arange(nj), tuple(f"joint {i + 1}" for i in range(nj)))
 
     def describe(self) -> dict:
         return {"type": "LinearSpring", "K_N_m_per_rad": self.K.tolist()}

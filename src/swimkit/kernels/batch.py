@@ -11,7 +11,7 @@ from numba import njit
 
 from .balance import generalised_force, set_geometry
 from .geometry import chain_geometry, element_geometry
-from .laws import cable_region, joint_law, medium_law
+from .laws import cable_region, joint_energy_law, joint_law, medium_law
 from .linalg import solve_small
 from .stepper import workspace
 from .terms import add_terms
@@ -44,6 +44,13 @@ def joint_law_batch(joints, rows, alpha, psi, tau, kmat):
     """Joint torque (M, nj) and stiffness (M, nj, nj) of states (M, nj) in batch rows ``rows`` (M,)."""
     for m in range(alpha.shape[0]):
         joint_law(joints, rows[m], alpha[m], psi[m], tau[m], kmat[m])
+
+
+@njit(cache=True)
+def joint_energy_batch(joints, rows, alpha, psi, act, energy):
+    """Elastic energy (M,) J and actuator torques (M, n_act) N m of states (M, nj) in batch rows ``rows``."""
+    for m in range(alpha.shape[0]):
+        energy[m] = joint_energy_law(joints, rows[m], alpha[m], psi[m], act[m])
 
 
 @njit(cache=True)

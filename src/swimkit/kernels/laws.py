@@ -14,7 +14,9 @@ The creep speed used is ``v0 * creep`` (``creep`` > 1 during continuation, 1 oth
 Joints return the torque each joint delivers in the +alpha sense (N m) and the stiffness
 ``-d tau / d alpha`` (N m/rad): a linear series spring ``K (psi - alpha)``, or the paper's cable
 scheme (skin ``-k_skin alpha`` plus one-sided cable springs past the compliant region
-``[alpha_min(psi), alpha_max(psi)]``), either with optional hard stops at ``+-stop``.
+``[alpha_min(psi), alpha_max(psi)]``), either with optional hard stops at ``+-stop``;
+:func:`joint_energy` is the potential of the same laws (the elastic energy of springs, skin,
+cables and stops) and the actuators' torques conjugate to the command, for the energetics.
 
 The media's laws are scalar functions of plain numbers (:func:`viscous_law`, :func:`granular_law`),
 inlined into the element loops of the balance; :func:`joint_torques` takes the joint bundle's
@@ -169,3 +171,56 @@ def joint_law(joints, row, alpha, psi, tau, kmat):
     """Torque ``tau`` (nj,) N m and stiffness ``kmat`` (nj, nj) N m/rad of batch row ``row``."""
     joint_torques(joints.kind, joints.K, joints.G, joints.amplitude, joints.k_skin, joints.k_cable,
                   joints.slack_ratio, joints.stop, joints.stop_stiffness, row, alpha, psi, tau, kmat)
+
+
+@njit(cache=True, error_model="numpy")
+def joint_energy(kind, K, G, amplitude, k_skin, k_cable, slack_ratio, stop, stop_stiffness, row, alpha, psi,
+                 act):
+    """Elastic energy (J) stored in the joints of batch row ``row`` at ``alpha``, ``psi``, and the
+    actuators' generalised torques ``act`` (N m), each conjugate to its joint's command.
+
+    The potential ``E(alpha, psi)`` of the torque law of :func:`joint_torques`
+    (``tau = -dE/dalpha``): a linear spring ``E = (psi - alpha) . K (psi - alpha) / 2`` (K
+    symmetric), with one actuator per joint, ``act_i = (K (psi - alpha))_i``; the cable scheme
+    ``E = sum_i k_skin alpha_i^2 / 2 + k_cable (x_l^2 + x_r^2) / 2`` with the taut cables'
+    stretches ``x_l = max(alpha - alpha_max, 0)``, ``x_r = max(alpha_min - alpha, 0)``, two
+    actuators per joint (left ``act[2 i]``, right ``act[2 i + 1]``), ``act = dE_cable/dpsi``:
+    ``-k_cable x_l d alpha_max/d psi`` and ``k_cable x_r d alpha_min/d psi`` (the slopes are 1 on
+    the exact branch of Eq. gcable and the slack ratio on the paid-out one). Stops add
+    ``stop_stiffness (|alpha| - stop)^2 / 2`` past them (passive). The actuators' power is
+    ``act . psi_dot = dE/dt + tau . alpha_dot``."""
+    nj = alpha.shape[0]
+    energy = 0.0
+    if kind == JOINT_SPRING:
+        for i in range(nj):
+            acc = 0.0
+            for j in range(nj):
+                acc += K[row, i, j] * (psi[j] - alpha[j])
+            act[i] = acc
+            energy += 0.5 * (psi[i] - alpha[i]) * acc
+    else:
+        Gr = G[row]
+        for i in range(nj):
+            lo, hi = cable_region(Gr, amplitude[i], slack_ratio, psi[i])
+            g = (2.0 * Gr - 1.0) * amplitude[i]
+            d_lo = 1.0 if psi[i] >= g else slack_ratio
+            d_hi = 1.0 if psi[i] <= -g else slack_ratio
+            al = alpha[i]
+            xl = max(al - hi, 0.0)
+            xr = max(lo - al, 0.0)
+            act[2 * i] = -k_cable * xl * d_hi
+            act[2 * i + 1] = k_cable * xr * d_lo
+            energy += 0.5 * k_skin * al * al + 0.5 * k_cable * (xl * xl + xr * xr)
+    if stop > 0.0:
+        for i in range(nj):
+            over = abs(alpha[i]) - stop
+            if over > 0.0:
+                energy += 0.5 * stop_stiffness * over * over
+    return energy
+
+
+@njit(cache=True, error_model="numpy")
+def joint_energy_law(joints, row, alpha, psi, act):
+    """:func:`joint_energy` of batch row ``row`` with the fields of the joint bundle."""
+    return joint_energy(joints.kind, joints.K, joints.G, joints.amplitude, joints.k_skin, joints.k_cable,
+                        joints.slack_ratio, joints.stop, joints.stop_stiffness, row, alpha, psi, act)

@@ -1,0 +1,1 @@
+"""Analyses of simulated runs (energetics: :mod:`swimkit.analysis.energetics`)."""
