@@ -228,6 +228,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help="rigid only: how area integrals are computed: pointwise, or from a 31 x 31 field on a "
                         "grid covering the gait; auto = pointwise for viscous, grid for granular")
     _add_compliance_options(p, sweep=False)
+    p.add_argument("--mass", type=_positive("kg"), default=None, metavar="KG",
+                   help="robot mass for the cost of transport (kg; default: none reported)")
     p.add_argument("--json", action="store_true", help="print one JSON object (keys documented in README)")
     p.add_argument("--force", action="store_true", help="overwrite an existing --commands-out file")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
@@ -248,6 +250,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help="cycles simulated, a count (default 7, the paper's)")
     _add_compliance_options(p, sweep=True)
     p.add_argument("--out", required=True, metavar="DIR", help="output directory (path; created if missing)")
+    p.add_argument("--mass", type=_positive("kg"), default=None, metavar="KG",
+                   help="robot mass for the cost of transport (kg; default: none reported)")
     p.add_argument("--json", action="store_true", help="print the table as one JSON object (keys in README)")
     p.add_argument("--force", action="store_true", help="overwrite existing output files in DIR")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
@@ -423,7 +427,7 @@ def _compliant_config(args, compliance: str, G_values: tuple, stiffness=None):
     return CompliantRunConfig(swimmer=_swimmer(args), compliance=compliance, G_values=tuple(G_values),
                               stiffness=stiffness, k_skin=args.k_skin, k_cable=args.k_cable,
                               amplitude_deg=args.amplitude, period=args.period,
-                              cycles=7 if args.cycles is None else args.cycles, **kw)
+                              cycles=7 if args.cycles is None else args.cycles, mass_kg=args.mass, **kw)
 
 
 def _run_compliant(args, config, desc: str):
@@ -442,7 +446,7 @@ def cmd_simulate(args) -> int:
 
         config = prescribed.PrescribedConfig(swimmer=_swimmer(args), gait=args.gait, amplitude_deg=args.amplitude,
                                              period_s=args.period, cycles=1 if args.cycles is None else args.cycles,
-                                             area_method=args.area_method)
+                                             area_method=args.area_method, mass_kg=args.mass)
         result = prescribed.run(config)
         if args.json:
             print(to_json(result.to_dict(), stamp=True))

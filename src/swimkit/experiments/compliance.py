@@ -24,6 +24,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..analysis.energetics import pacing_note
 from ..dynamics.forward import simulate
 from ..dynamics.trajectory import Trajectory
 from ..errors import InputError
@@ -77,6 +78,9 @@ class CompliantRunConfig:
     joint_limit_deg : float or None
         Hard joint stops of the cable scheme at +-this angle, deg (the robot's 75 deg range);
         None for unbounded joints.
+    mass_kg : float or None
+        Robot mass, kg, for the cost of transport (:mod:`swimkit.analysis.energetics`); None
+        reports none.
     """
 
     swimmer: SwimmerConfig = field(default_factory=lambda: SwimmerConfig(medium="granular"))
@@ -93,8 +97,11 @@ class CompliantRunConfig:
     steps_per_cycle: int = 200
     grid_points: int = 41
     joint_limit_deg: float | None = 75.0
+    mass_kg: float | None = None
 
     def __post_init__(self) -> None:
+        if self.mass_kg is not None:
+            check_positive("mass", self.mass_kg, "kg")
         if self.compliance not in COMPLIANCE:
             raise InputError(f"compliance must be one of {COMPLIANCE}, got {self.compliance!r}")
         if len(self.G_values) == 0:
@@ -238,10 +245,18 @@ class CompliantRunResult:
             return plots.plot_joint_traces(self, axes=ax, **kwargs)
         raise InputError(f"kind must be one of ['displacement', 'loops', 'traces'], got {kind!r}")
 
+    def energetics(self):
+        """Work, actuator work, elastic energy and efficiencies per kept cycle of every row
+        (:func:`swimkit.analysis.energetics.trajectory_energetics`; the config's mass for the cost
+        of transport)."""
+        return self.trajectory.energetics(self.config.discard, self.config.mass_kg)
+
     def rows(self) -> list[dict]:
-        """One dict per G value, in BL and degrees (the table of ``swimkit sweep``)."""
+        """One dict per G value, in BL and degrees (the table of ``swimkit sweep``), with the
+        energetics per cycle in J (and the cost of transport when the config gives a mass)."""
         amp = np.degrees(self.trajectory.emergent_amplitude())
         per = np.degrees(self.trajectory.periodicity_error())
+        en = self.energetics()
         out = []
         for i in range(self.G.size):
             out.append({
@@ -254,8 +269,14 @@ class CompliantRunResult:
                 "velocity_line_integral_prediction_bl": float(self.velocity_prediction[i]),
                 "emergent_amplitude_deg": [float(a) for a in amp[i]],
                 "periodicity_error_deg": float(per[i]),
+                **{k: v for k, v in en.row(i).items() if k in ENERGY_KEYS or (k == "cost_of_transport" and v is not None)},
             })
         return out
+
+
+#: The numeric energetics keys of every row (J; towing efficiency dimensionless), README section Energetics.
+ENERGY_KEYS = ("work_per_cycle_j", "actuator_work_per_cycle_j", "positive_work_per_cycle_j", "peak_elastic_energy_j",
+               "towing_efficiency")
 
 
 def emergent_loop(trajectory: Trajectory, row: int) -> SampledGait:
@@ -432,6 +453,10 @@ def single_record(result: CompliantRunResult, row: int = 0) -> dict:
         "velocity_line_integral_prediction_bl": r["velocity_line_integral_prediction_bl"],
         "rotation_per_cycle_rad": r["rotation_per_cycle_rad"],
         "periodicity_error_deg": _finite_or_none(r["periodicity_error_deg"]),
+        **{k: r[k] for k in ENERGY_KEYS},
+        "cost_of_transport": r.get("cost_of_transport"),
+        "mass_kg": cfg.mass_kg,
+        "energetics_pacing": pacing_note(result.trajectory.medium),
         "frame": cfg.swimmer.frame,
         "cycles": cfg.cycles,
         "discard": cfg.discard,
@@ -474,6 +499,10 @@ def format_summary(result: CompliantRunResult, row: int = 0) -> str:
         f"  line integral of exact xi               {d['velocity_line_integral_prediction_bl']: .6f} BL",
         f"  emergent amplitude                      {amp[0]:.1f}, {amp[1]:.1f} deg (commanded {cfg.amplitude_deg:g})",
         "  periodicity error (last two cycles)     " + ("n/a (one cycle)" if per is None else f"{per:.2e} deg"),
+        f"  work into the medium per cycle          {d['work_per_cycle_j']:.4g} J (actuators {d['actuator_work_per_cycle_j']:.4g} J,"
+        f" positive {d['positive_work_per_cycle_j']:.4g} J); peak elastic energy {d['peak_elastic_energy_j']:.3g} J",
+        f"  towing efficiency                       {d['towing_efficiency']:.4f}"
+        + ("" if d["cost_of_transport"] is None else f"; cost of transport {d['cost_of_transport']:.4g}"),
         f"  {cfg.cycles} cycles x {cfg.steps_per_cycle} steps, first {cfg.discard} discarded; engine "
         f"{d['engine']}; computed in {d['elapsed_s']:.2f} s",
     ]

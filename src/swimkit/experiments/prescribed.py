@@ -30,6 +30,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..analysis.energetics import CycleEnergetics, gait_energetics
 from ..errors import InputError
 from ..gaits import CircleGait
 from ..gaits.base import Gait
@@ -74,6 +75,8 @@ class PrescribedConfig:
         How the area integrals are computed (``auto``: pointwise for viscous, grid for granular).
     grid_points, grid_margin_deg : int, float
         Grid of the ``grid`` method (points per axis; margin beyond the gait's peak angle, deg).
+    mass_kg : float or None
+        Robot mass, kg, for the cost of transport; None reports none.
     """
 
     swimmer: SwimmerConfig = field(default_factory=SwimmerConfig)
@@ -84,8 +87,11 @@ class PrescribedConfig:
     area_method: str = "auto"
     grid_points: int = GRID_POINTS
     grid_margin_deg: float = GRID_MARGIN_DEG
+    mass_kg: float | None = None
 
     def __post_init__(self) -> None:
+        if self.mass_kg is not None:
+            check_range("mass", self.mass_kg, 0.0, 1e6, "kg", low_open=True)
         if self.gait not in GAITS:
             raise InputError(f"gait must be one of {GAITS}, got {self.gait!r}")
         check_range("amplitude", self.amplitude_deg, 0.0, 120.0, "deg", low_open=True)
@@ -116,6 +122,7 @@ class PrescribedResult:
     area_integral_method: str
     elapsed_s: float
     provenance: dict
+    energetics: CycleEnergetics | None = None
 
     def to_dict(self) -> dict:
         """The JSON record of ``swimkit simulate --json`` (keys documented in README.md)."""
@@ -132,6 +139,7 @@ class PrescribedResult:
             "total_lateral_displacement_bl": float(self.total_pose[1] / bl),
             "total_rotation_rad": float(self.total_pose[2]),
             "area_integral_method": self.area_integral_method,
+            **(self.energetics.row(0) if self.energetics is not None else {}),
             "body_length_m": bl,
             "elapsed_s": self.elapsed_s,
             "parameters": {
@@ -146,6 +154,7 @@ class PrescribedResult:
                 "n_steps": N_STEPS,
                 "n_t": N_T,
                 "n_r": N_R,
+                "mass_kg": cfg.mass_kg,
             },
             "provenance": self.provenance,
         })
@@ -196,10 +205,11 @@ def run(config: PrescribedConfig, field: ConnectionField | None = None) -> Presc
             field = compute_field(body, medium, gait_grid(gait, config.grid_points, config.grid_margin_deg))
         disp = grid_displacement(body, medium, gait, field)
         label = grid_method_label(field)
+    energetics = gait_energetics(body, medium, gait, n_steps=N_STEPS, mass=config.mass_kg)
     elapsed = time.perf_counter() - t0
     prov = provenance(body=body, medium=medium, gait=gait, frame=body.frame, area_integral_method=label)
     return PrescribedResult(config=config, displacement=disp, total_pose=repeat_pose(disp.exact, config.cycles),
-                            area_integral_method=label, elapsed_s=elapsed, provenance=prov)
+                            area_integral_method=label, elapsed_s=elapsed, provenance=prov, energetics=energetics)
 
 
 def format_summary(result: PrescribedResult) -> str:
@@ -218,6 +228,9 @@ def format_summary(result: PrescribedResult) -> str:
         f"  line integral of exact xi              {d['velocity_line_integral_prediction_bl']: .6f} BL",
         f"  over {cfg.cycles} cycle(s): {d['total_displacement_bl']:.6f} BL forward, "
         f"{d['total_lateral_displacement_bl']:.2e} BL lateral, {d['total_rotation_rad']:.2e} rad",
+        f"  work into the medium per cycle         {d['work_per_cycle_j']:.4g} J (positive actuator work "
+        f"{d['positive_work_per_cycle_j']:.4g} J); towing efficiency {d['towing_efficiency']:.4f}"
+        + ("" if d["cost_of_transport"] is None else f"; cost of transport {d['cost_of_transport']:.4g}"),
         f"  area integrals: {d['area_integral_method']}",
         f"  computed in {d['elapsed_s']:.2f} s",
     ]
