@@ -213,3 +213,27 @@ def test_cost_of_transport_and_bad_input():
     assert gait_energetics(body, medium, CIRCLE).row()["cost_of_transport"] is None
     with pytest.raises(sk.InputError, match="mass"):
         gait_energetics(body, medium, CIRCLE, mass=-1.0)
+
+
+# --- efficiency-optimal gaits ----------------------------------------------------------------------
+# Both optima must be converged for "no farther-moving" to hold: viscous converges with coarse
+# settings (2 s); granular needs the CLI's settings (grid 31, order 3, 15 refinement iterations,
+# ~30 s), so it is marked slow.
+@pytest.mark.parametrize("medium_name", ["viscous", pytest.param("granular", marks=pytest.mark.slow)])
+def test_efficiency_optimum_is_more_efficient_and_no_farther_moving(medium_name):
+    from swimkit.optimize.emergent import EmergentProblem, efficiency_measure, optimize_emergent_gait
+
+    body, medium = SwimmerConfig(medium=medium_name).build()
+    quick = (dict(grid_points=15, order=2, starts=2, refine_iterations=8) if medium_name == "viscous"
+             else dict(grid_points=31, refine_iterations=15))
+    d_opt = optimize_emergent_gait(body, medium, EmergentProblem(**quick))
+    e_opt = optimize_emergent_gait(body, medium, EmergentProblem(objective="efficiency", **quick))
+    both = gait_energetics(body, medium, [d_opt.gait, e_opt.gait])
+    assert both.towing_efficiency[1] > both.towing_efficiency[0]
+    assert both.displacement_per_cycle_bl[1] <= both.displacement_per_cycle_bl[0] + 1e-9
+    # the optimiser's own exact scores are the energetics' numbers (same balance, same quadrature)
+    np.testing.assert_allclose([d_opt.score.work_j, e_opt.score.work_j],
+                               gait_energetics(body, medium, [d_opt.gait, e_opt.gait], n_steps=64).work_per_cycle_j,
+                               rtol=1e-9)
+    m = efficiency_measure(both.distance_per_cycle_m, both.work_per_cycle_j, medium)
+    assert m[1] > m[0]

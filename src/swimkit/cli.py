@@ -277,6 +277,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help="cable: slack ratio l0/r, dimensionless, > 1 (default 1.5)")
     g.add_argument("--joint-limit", type=_angle(179.0), default=75.0, metavar="DEG",
                    help="joint box |alpha_i| <= DEG degrees for the optimum, and the robot's joint stops (default 75)")
+    g.add_argument("--objective", choices=("displacement", "efficiency"), default="displacement",
+                   help="maximise the displacement per cycle, or the towing efficiency (granular: displacement "
+                        "per work into the medium; see docs/energetics.md)")
     g.add_argument("--order", type=_int_at_least(1, 20), default=3, metavar="N",
                    help="Fourier order of the emergent gait, a count (default 3)")
     g.add_argument("--command-order", type=_int_at_least(1, 50), default=10, metavar="N",
@@ -590,7 +593,7 @@ def cmd_optimize(args) -> int:
     if args.compliance != "spring" and args.stiffness is not None:
         raise InputError("--stiffness applies only to --compliance spring")
     problem = EmergentProblem(joint_limit=math.radians(args.joint_limit), order=args.order, grid_points=31,
-                              refine=not args.no_refine, refine_iterations=15)
+                              refine=not args.no_refine, refine_iterations=15, objective=args.objective)
     config = optimize_run.OptimizeConfig(
         swimmer=_swimmer(args), compliance=args.compliance, G=args.G, stiffness=args.stiffness, k_skin=args.k_skin,
         k_cable=args.k_cable, slack_ratio=args.slack_ratio, joint_limit_deg=args.joint_limit, problem=problem,

@@ -15,6 +15,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..analysis.energetics import CycleEnergetics, gait_energetics
 from ..errors import InputError
 from ..joints import JointModel, LinearSpring, RigidJoints
 from ..joints.base import torque_scale
@@ -68,6 +69,7 @@ class OptimizeResult:
     elapsed_s: float
     provenance: dict
     joints: JointModel | None = None
+    optimum_energetics: CycleEnergetics | None = None
 
     def to_dict(self) -> dict:
         """The ``--json`` object (keys documented in the README)."""
@@ -82,6 +84,10 @@ class OptimizeResult:
             "command_rotation_per_cycle_rad": float(s.rotation[0]),
             "shape_rms_error_deg": float(s.rms_error_deg[0]),
             "max_abs_alpha_deg": [math.degrees(a) for a in o.max_abs_alpha],
+            "objective": self.config.problem.objective,
+            **({"optimal_work_per_cycle_j": float(self.optimum_energetics.work_per_cycle_j[0]),
+                "optimal_towing_efficiency": float(self.optimum_energetics.towing_efficiency[0]),
+                "energetics_pacing": self.optimum_energetics.pacing} if self.optimum_energetics is not None else {}),
             "circle_displacement_per_cycle_bl": o.circle.exact_bl,
             "square_displacement_per_cycle_bl": o.square.exact_bl,
             "synthesis_method": s.method,
@@ -116,6 +122,7 @@ def run(config: OptimizeConfig) -> OptimizeResult:
     limit = math.radians(config.joint_limit_deg)
     problem = config.problem if config.problem.joint_limit == limit else _with_limit(config.problem, limit)
     optimum = optimize_emergent_gait(body, medium, problem)
+    energetics = gait_energetics(body, medium, optimum.gait, n_steps=128)
     if config.compliance == "cable":
         joints = cable_joints_for_target(optimum.gait, config.G, medium, body.link_length, k_skin=config.k_skin,
                                          k_cable=config.k_cable, slack_ratio=config.slack_ratio, joint_limit=limit)
@@ -133,7 +140,7 @@ def run(config: OptimizeConfig) -> OptimizeResult:
                                           verify_cycles=config.synthesis.verify_cycles,
                                           verify_discard=config.synthesis.discard)
     record = provenance(config=config, body=body, medium=medium, joints=joints, frame=body.frame)
-    return OptimizeResult(config, optimum, synth, e2e, time.perf_counter() - t0, record, joints)
+    return OptimizeResult(config, optimum, synth, e2e, time.perf_counter() - t0, record, joints, energetics)
 
 
 def _with_limit(problem: EmergentProblem, limit: float) -> EmergentProblem:
@@ -182,10 +189,12 @@ OUTPUTS = ("command.csv", "cable_commands.csv")
 def format_summary(result: OptimizeResult) -> str:
     """Readable summary (BL per cycle, degrees)."""
     d = result.to_dict()
-    lines = [f"optimal emergent gait: {d['optimal_displacement_per_cycle_bl']:.4f} BL/cycle exact "
+    lines = [f"optimal emergent gait ({d['objective']}): {d['optimal_displacement_per_cycle_bl']:.4f} BL/cycle exact "
              f"({d['optimal_first_order_displacement_per_cycle_bl']:.4f} first order), peak |alpha| "
              f"{', '.join(f'{a:.1f}' for a in d['max_abs_alpha_deg'])} deg; circle {d['circle_displacement_per_cycle_bl']:.4f}, "
              f"square {d['square_displacement_per_cycle_bl']:.4f}",
+             f"  work into the medium {d['optimal_work_per_cycle_j']:.4g} J per cycle, towing efficiency "
+             f"{d['optimal_towing_efficiency']:.4f}",
              f"command ({d['synthesis_method']}): {d['command_displacement_per_cycle_bl']:.4f} BL/cycle simulated, "
              f"shape RMS error {d['shape_rms_error_deg']:.2f} deg"]
     if "end_to_end_inside_box" in d:

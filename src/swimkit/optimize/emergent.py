@@ -14,6 +14,20 @@ The gait is a Fourier series with a constant term (order configurable). Two stag
 
 The optimum is reported with its exact and first-order displacement, beside the circle and the
 square that fill the same box.
+
+Objectives (``EmergentProblem.objective``): ``"displacement"`` (above) or ``"efficiency"``, the
+towing efficiency (:mod:`swimkit.analysis.energetics`): in a rate-independent medium the forward
+displacement per work into the medium ``d / W``; in a viscous one ``d |d| / W`` (:func:`efficiency_measure`:
+``d / W`` has no optimum there, it grows as the loop shrinks to nothing).
+For the efficiency the fast stage needs the dissipation on the shape grid beside the connection:
+``D(alpha, alpha_dot) = |alpha_dot|^p d(alpha, phi)`` with ``phi`` the direction of ``alpha_dot``
+(``p = 2`` for a linear, viscous medium, ``p = 1`` for a rate-independent one), ``d`` sampled by
+the balance at 8 directions on the half circle (``D`` is even in ``alpha_dot``), fitted per grid
+point by a Fourier series in ``2 phi`` of order 3 (exact for viscous media, whose ``d`` has order
+1) and interpolated by bicubic splines; ``W = int D dt``. Stage 2 uses the exact dissipation of
+the same balance solves as the exact displacement. Pacing: in a viscous medium ``W`` scales as
+``1 / T``, so the efficiency optimum is for the problem's period; in a granular medium it is
+independent of it.
 """
 
 from __future__ import annotations
@@ -34,6 +48,13 @@ from ..mechanics.displacement import integrate_magnus, magnus_step_velocities
 from ..mechanics.fields import ConnectionField, ShapeGrid, compute_field
 from ..provenance import provenance
 from ..validation import check_int, check_positive, check_range
+
+
+OBJECTIVES = ("displacement", "efficiency")
+#: Directions of the shape velocity (half circle) at which the dissipation is sampled, and the
+#: order of its Fourier fit in 2 phi.
+_DISSIPATION_DIRECTIONS = 8
+_DISSIPATION_ORDER = 3
 
 
 @dataclass(frozen=True)
@@ -62,6 +83,9 @@ class EmergentProblem:
         Run stage 2.
     refine_iterations : int
         Maximum SLSQP iterations of stage 2.
+    objective : {"displacement", "efficiency"}
+        Maximise the forward displacement per cycle, or the displacement per work into the
+        medium (see the module docstring).
     """
 
     joint_limit: float = math.radians(75.0)
@@ -74,8 +98,11 @@ class EmergentProblem:
     starts: int = 4
     refine: bool = True
     refine_iterations: int = 25
+    objective: str = "displacement"
 
     def __post_init__(self) -> None:
+        if self.objective not in OBJECTIVES:
+            raise InputError(f"objective must be one of {OBJECTIVES}, got {self.objective!r}", "objective")
         check_range("joint_limit", self.joint_limit, 0.0, math.pi, "rad", low_open=True)
         check_int("order", self.order, 1, 20)
         check_positive("period", self.period, "s")
@@ -94,6 +121,12 @@ class GaitScore:
     exact_bl: float
     rotation_rad: float
     first_order_bl: float
+    work_j: float = float("nan")
+
+    @property
+    def efficiency_bl_per_j(self) -> float:
+        """Exact displacement per work into the medium, BL/J."""
+        return self.exact_bl / self.work_j
 
 
 @dataclass(frozen=True)
@@ -186,13 +219,67 @@ def _from_gait(g: FourierGait, order: int) -> np.ndarray:
 
 def exact_scores(body: Body, medium: Medium, gaits: list[Gait], n_steps: int = 64) -> np.ndarray:
     """Exact net motion per cycle (len(gaits), 3) (m, m, rad) of several gaits in one batched solve."""
+    return exact_scores_and_work(body, medium, gaits, n_steps)[0]
+
+
+def exact_scores_and_work(body: Body, medium: Medium, gaits: list[Gait], n_steps: int = 64
+                          ) -> tuple[np.ndarray, np.ndarray]:
+    """Exact net motion per cycle (len(gaits), 3) (m, m, rad) and work into the medium per cycle
+    (len(gaits),) J, from one batched balance solve (two-point Gauss quadrature of the dissipation)."""
     check_int("n_steps", n_steps, 4)
     tg, h = magnus_step_velocities(gaits[0], n_steps)
     shapes = np.stack([g.shape(tg) for g in gaits])
     vels = np.stack([g.velocity(tg) for g in gaits])
     res = balance(body, medium, shapes, vels)
     poses = integrate_magnus(res.xi, h * np.ones(1)[0])
-    return poses[:, -1]
+    return poses[:, -1], 0.5 * h * res.dissipation.sum(axis=(1, 2))
+
+
+def efficiency_measure(distance: np.ndarray, work: np.ndarray, medium: Medium) -> np.ndarray:
+    """What the efficiency objective maximises, proportional to the towing efficiency at a fixed
+    period: ``d / W`` (m/J) in a rate-independent medium, ``d |d| / W`` (m^2/J) in a linear one.
+
+    In a viscous medium ``d / W`` tends to its largest value as the loop shrinks to nothing (both
+    scale as the square of the amplitude; measured: 60 BL/J at 0.08 deg against 19 BL/J for the
+    displacement optimum), so it has no useful optimum; the towing efficiency
+    ``c_par L U^2 T / W`` is proportional to ``d^2 / W`` and does."""
+    distance = np.asarray(distance, float)
+    return (distance * np.abs(distance) if medium.is_linear else distance) / np.asarray(work, float)
+
+
+class DissipationModel:
+    """``D(alpha, alpha_dot) = |alpha_dot|^p sum_m c_m(alpha) b_m(2 phi)`` (W) on a shape grid:
+    ``p = 2`` (linear medium) or 1, ``b = (1, cos 2phi, sin 2phi, cos 4phi, ...)``, coefficients
+    fitted to the balance's dissipation at 8 directions per grid point, bicubic splines between
+    grid points (module docstring)."""
+
+    def __init__(self, body: Body, medium: Medium, axis: np.ndarray) -> None:
+        from scipy.interpolate import RectBivariateSpline  # scipy only where used
+
+        n = axis.size
+        self.power = 2 if medium.is_linear else 1
+        phi = np.pi * np.arange(_DISSIPATION_DIRECTIONS) / _DISSIPATION_DIRECTIONS
+        dirs = np.stack([np.cos(phi), np.sin(phi)], axis=1)
+        a1, a2 = np.meshgrid(axis, axis, indexing="ij")
+        shapes = np.repeat(np.stack([a1, a2], -1).reshape(-1, 1, 2), phi.size, axis=1)
+        D = balance(body, medium, shapes, np.broadcast_to(dirs, shapes.shape)).dissipation  # unit speed
+        basis = self.basis(phi)  # (nd, m)
+        coef = np.linalg.lstsq(basis, D.reshape(-1, phi.size).T, rcond=None)[0]  # (m, n*n)
+        self.splines = [RectBivariateSpline(axis, axis, c.reshape(n, n)) for c in coef]
+
+    @staticmethod
+    def basis(phi: np.ndarray) -> np.ndarray:
+        cols = [np.ones_like(phi)]
+        for k in range(1, _DISSIPATION_ORDER + 1):
+            cols += [np.cos(2 * k * phi), np.sin(2 * k * phi)]
+        return np.stack(cols, axis=-1)
+
+    def __call__(self, alpha: np.ndarray, alpha_dot: np.ndarray) -> np.ndarray:
+        """``D`` (n,) W at shapes ``alpha`` and shape velocities ``alpha_dot`` (n, 2)."""
+        speed = np.hypot(alpha_dot[:, 0], alpha_dot[:, 1])
+        b = self.basis(np.arctan2(alpha_dot[:, 1], alpha_dot[:, 0]))
+        c = np.stack([sp.ev(alpha[:, 0], alpha[:, 1]) for sp in self.splines], axis=-1)
+        return speed ** self.power * np.sum(b * c, axis=-1)
 
 
 def square_gait(limit: float, period: float, n: int = 400) -> SampledGait:
@@ -213,12 +300,16 @@ def _refine(body: Body, medium: Medium, problem: EmergentProblem, x0: np.ndarray
     """Stage 2: SLSQP on the exact displacement from ``x0``; None if the result is infeasible."""
     cache: dict = {}
     h = 1e-4
+    eff = problem.objective == "efficiency"
 
     def evaluate(x):
         key = x.tobytes()
         if key not in cache:
             xs = [x] + [x + h * e for e in np.eye(nx)]
-            ex = exact_scores(body, medium, [_to_gait(v, p, T) for v in xs], problem.exact_steps)
+            ex, work = exact_scores_and_work(body, medium, [_to_gait(v, p, T) for v in xs], problem.exact_steps)
+            if eff:  # the objective column becomes the efficiency measure (1 / bl applied below)
+                ex = ex.copy()
+                ex[:, 0] = efficiency_measure(ex[:, 0], work, medium)
             cache.clear()
             cache[key] = (ex[0], (ex[1:] - ex[0]) / h)
         return cache[key]
@@ -254,6 +345,13 @@ def optimize_emergent_gait(body: Body, medium: Medium, problem: EmergentProblem 
     def shapes(x):
         X = x.reshape(2, -1)
         return (B @ X.T), (dB @ X.T)  # (n, 2) each
+
+    eff = problem.objective == "efficiency"
+    dissipation = DissipationModel(body, medium, fld.axis) if eff else None
+
+    def work(x):
+        a, ad = shapes(x)
+        return float(np.sum(dissipation(a, ad)) * dt)
 
     def first_order(x):
         a, ad = shapes(x)
@@ -297,8 +395,15 @@ def optimize_emergent_gait(body: Body, medium: Medium, problem: EmergentProblem 
 
     results = []
     for x0 in starts:
-        res = minimize(lambda x: -first_order(x)[0] / bl, x0, jac=lambda x: -first_order_grad(x)[0] / bl,
-                       constraints=[box, rot1], method="SLSQP", options={"maxiter": 300, "ftol": 1e-10})
+        if eff:
+            w0 = work(x0)
+            d0 = abs(first_order(x0)[0]) if medium.is_linear else 1.0
+            fun = lambda x: -float(efficiency_measure(first_order(x)[0], work(x), medium)) * w0 / d0 / bl  # noqa: E731
+            jac = None  # finite differences (the dissipation model is cheap)
+        else:
+            fun, jac = (lambda x: -first_order(x)[0] / bl), (lambda x: -first_order_grad(x)[0] / bl)
+        res = minimize(fun, x0, jac=jac, constraints=[box, rot1], method="SLSQP",
+                       options={"maxiter": 300, "ftol": 1e-10})
         feasible = np.all(box["fun"](res.x) >= -1e-6) and abs(rot1["fun"](res.x)[0]) < 1e-4
         results.append((res, feasible))
     good = [(r.fun, i) for i, (r, ok) in enumerate(results) if ok]
@@ -310,8 +415,8 @@ def optimize_emergent_gait(body: Body, medium: Medium, problem: EmergentProblem 
 
     def score(x) -> GaitScore:
         g = _to_gait(x, p, T)
-        ex = exact_scores(body, medium, [g], problem.exact_steps)[0]
-        return GaitScore(float(ex[0] / bl), float(ex[2]), float(first_order(x)[0] / bl))
+        ex, w = exact_scores_and_work(body, medium, [g], problem.exact_steps)
+        return GaitScore(float(ex[0, 0] / bl), float(ex[0, 2]), float(first_order(x)[0] / bl), float(w[0]))
 
     # Stage 2 starts from the best exact score among the stage-1 loops and the Fourier fit of
     # the box-filling square (scaled into the box): the exact objective can prefer a loop the
@@ -320,9 +425,10 @@ def optimize_emergent_gait(body: Body, medium: Medium, problem: EmergentProblem 
     x_sq = _from_gait(sq_fit, p)
     x_sq *= min(1.0, lim / float(np.max(sq_fit.max_abs_angle(4096))))
     cands = [r.x for r, ok in results if ok] + [x_sq]
-    ex_c = exact_scores(body, medium, [_to_gait(c, p, T) for c in cands], problem.exact_steps)
+    ex_c, w_c = exact_scores_and_work(body, medium, [_to_gait(c, p, T) for c in cands], problem.exact_steps)
+    value = efficiency_measure(ex_c[:, 0], w_c, medium) if eff else ex_c[:, 0]
     ok_rot = np.abs(ex_c[:, 2]) <= problem.rotation_tol
-    pick = int(np.argmax(np.where(ok_rot, ex_c[:, 0], -np.inf))) if np.any(ok_rot) else len(cands) - 1
+    pick = int(np.argmax(np.where(ok_rot, value, -np.inf))) if np.any(ok_rot) else len(cands) - 1
     stage1 = score(best)
     best = cands[pick]
     x_opt = best
@@ -330,14 +436,18 @@ def optimize_emergent_gait(body: Body, medium: Medium, problem: EmergentProblem 
         # Refine from the best exact start and from the best linearised optimum (they often lie in
         # different basins of the exact objective); keep the better feasible result.
         starts_2 = [best] + ([results[min(good)[1]][0].x] if pick != min(good)[1] else [])
-        best_val = exact_scores(body, medium, [_to_gait(best, p, T)], problem.exact_steps)[0][0]
+        def objective_value(x):
+            ex, w = exact_scores_and_work(body, medium, [_to_gait(x, p, T)], problem.exact_steps)
+            return ex[0], (float(efficiency_measure(ex[0, 0], w[0], medium)) if eff else ex[0, 0])
+
+        best_val = objective_value(best)[1]
         for x_start in starts_2:
             cand = _refine(body, medium, problem, x_start, box, p, T, nx, bl)
             if cand is None:
                 continue
-            val = exact_scores(body, medium, [_to_gait(cand, p, T)], problem.exact_steps)[0]
-            if abs(val[2]) <= problem.rotation_tol * 1.01 and val[0] >= best_val:
-                x_opt, best_val = cand, val[0]
+            val, obj = objective_value(cand)
+            if abs(val[2]) <= problem.rotation_tol * 1.01 and obj >= best_val:
+                x_opt, best_val = cand, obj
     # The box holds at the sampled instants; between them the loop may poke out by a hair. Scale
     # the loop about the origin so it stays inside at 8192 instants (a loss of ~1e-4 relative).
     peak = float(np.max(_to_gait(x_opt, p, T).max_abs_angle(8192)))
@@ -347,13 +457,13 @@ def optimize_emergent_gait(body: Body, medium: Medium, problem: EmergentProblem 
     final = score(x_opt)
     circle = CircleGait(amplitude=lim, period=T)
     sq = square_gait(lim, T)
-    ex = exact_scores(body, medium, [circle, sq], problem.exact_steps * 2)
+    ex, w_cs = exact_scores_and_work(body, medium, [circle, sq], problem.exact_steps * 2)
     # first order for the comparisons: line integral with the same splines
     def fo(g):
         t, a, ad = g.sample(4 * n)
         return float(np.einsum("nkj,nj->k", conn.value(a), ad)[0] * (T / (4 * n)) / bl)
-    circ = GaitScore(float(ex[0, 0] / bl), float(ex[0, 2]), fo(circle))
-    square = GaitScore(float(ex[1, 0] / bl), float(ex[1, 2]), fo(sq))
+    circ = GaitScore(float(ex[0, 0] / bl), float(ex[0, 2]), fo(circle), float(w_cs[0]))
+    square = GaitScore(float(ex[1, 0] / bl), float(ex[1, 2]), fo(sq), float(w_cs[1]))
     attrs = provenance(body=body, medium=medium, problem=problem, frame=body.frame)
     return EmergentOptimum(gait=gait, score=final, stage1_score=stage1, start_scores=start_scores, circle=circ,
                            square=square, max_abs_alpha=gait.max_abs_angle(), field=fld,
