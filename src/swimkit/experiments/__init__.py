@@ -14,7 +14,8 @@ from pathlib import Path
 from typing import Any, Callable
 
 from ..errors import InputError
-from . import circle_table, compliance, field_figure, optimization
+from . import circle_table, compliance, energetics_study, field_figure, optimization
+from ..optimize.emergent import EmergentProblem
 from .swimmer import SwimmerConfig
 
 
@@ -165,6 +166,15 @@ def _optiR_2_plot(result, out_dir: Path) -> list[Path]:
     return [save_optiR_2(result, Path(out_dir) / "fig_optiR_2.png")]
 
 
+def _energetics_config(quick: bool) -> energetics_study.EnergeticsStudyConfig:
+    """Granular circle through the cable scheme at the paper's G, rigid optima, viscous circles."""
+    if quick:
+        return energetics_study.EnergeticsStudyConfig(
+            G_values=(0.0, 1.0), cycles=3, discard=1, steps_per_cycle=100, viscous_amplitudes_deg=(30.0, 60.0),
+            problem=EmergentProblem(grid_points=15, order=2, starts=2, refine=False))
+    return energetics_study.EnergeticsStudyConfig()
+
+
 _COMPLIANCE_DESC = "compliant joints (cable scheme, granular): circular command at G = 0 ... 1.25"
 
 FIGURES: dict[str, FigureSpec] = {
@@ -208,6 +218,10 @@ FIGURES: dict[str, FigureSpec] = {
         "fig-optiR_2", "Fig. optiR_2: optimised command, optimum and realised gait at G = 1; joint traces",
         _optimization_config, optimization.run, _optiR_2_plot, ("fig_optiR_2.png",), _optimization_summary,
         in_reproduce=False),
+    "energetics": FigureSpec(
+        "energetics", "energetics: work per body length against G (granular, circular command, rigid optima) and "
+        "viscous circles' towing efficiency against amplitude", _energetics_config, energetics_study.run,
+        energetics_study.plot, ("fig_energetics.png",), energetics_study.markdown),
 }
 
 
