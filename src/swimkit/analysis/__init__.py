@@ -1,1 +1,5 @@
-"""Analyses of simulated runs (energetics: :mod:`swimkit.analysis.energetics`)."""
+"""Analyses of simulated runs: energetics (:mod:`swimkit.analysis.energetics`)."""
+
+from . import energetics
+
+__all__ = ["energetics"]
