@@ -30,6 +30,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     opt.add_gait(p)
     opt.add_run(p)
     g = p.add_argument_group("optimisation")
+    g.add_argument("--objective", choices=("displacement", "efficiency"), default="displacement",
+                   help="maximise the displacement per cycle, or the towing efficiency (granular: displacement per "
+                        "work into the medium; see docs/energetics.md) (default: displacement)")
     g.add_argument("--order", type=ORDER, default=3, metavar="N",
                    help=f"Fourier order of the emergent gait, a count {range_text(ORDER)} (default 3)")
     g.add_argument("--command-order", type=COMMAND_ORDER, default=10, metavar="N",
@@ -50,7 +53,9 @@ def run(args) -> int:
     from ..optimize.emergent import EmergentProblem
 
     kind = opt.compliance(args, DEFAULT_COMPLIANCE)
-    opt.refuse_inapplicable(args, opt.medium_rules() + opt.compliance_rules(DEFAULT_COMPLIANCE, limit_any=True))
+    opt.refuse_inapplicable(args, opt.medium_rules() + opt.compliance_rules(DEFAULT_COMPLIANCE, limit_any=True) + [
+        opt.Rule(("--mass",), lambda a: False, "to simulate and sweep (optimize reports the work per cycle and the "
+                 "towing efficiency, not the cost of transport)")])
     outputs = Outputs(args.force)
     names = FILES if kind == "cable" else (FILES[0], FILES[2])
     paths = dict(zip(names, outputs.directory(args.out, "--out", names))) if args.out else {}
@@ -59,7 +64,7 @@ def run(args) -> int:
     stops = opt.joint_limit_deg(args)
     problem = EmergentProblem(joint_limit=math.radians(box), order=args.order, period=opt.value(args, "period"),
                               grid_points=opt.value(args, "prediction_grid"), refine=not args.no_refine,
-                              refine_iterations=15)
+                              refine_iterations=15, objective=args.objective)
     steps = opt.value(args, "steps_per_cycle")
     config = optimize_run.OptimizeConfig(
         swimmer=opt.swimmer(args), compliance=kind, G=opt.value(args, "G"), stiffness=args.stiffness,

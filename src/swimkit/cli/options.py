@@ -8,7 +8,7 @@ and added to each command that does that run:
 - **compliance** (:func:`add_compliance`): ``--compliance --stiffness --G --k-skin --k-cable
   --slack-ratio --joint-limit --no-joint-limit``;
 - **gait** (:func:`add_gait`): ``--gait --amplitude --period``;
-- **run** (:func:`add_run`): ``--cycles --discard --steps-per-cycle --prediction-grid``;
+- **run** (:func:`add_run`): ``--cycles --discard --steps-per-cycle --mass --prediction-grid``;
 - **output** (:func:`add_output`): ``--out --force --json --quiet``.
 
 Options are parsed with the default ``None`` and resolved here (:func:`resolved`), so that a
@@ -44,6 +44,7 @@ NONNEG_STIFFNESS = types.number_in(0.0, None, "N m/rad", low_open=False)
 G_VALUE = types.number_in(0.0, None, "dimensionless", low_open=False)
 JOINT_LIMIT = types.number_in(0.0, 179.0, "deg")
 ELEMENTS = types.integer_in(1, 10000)
+MASS = types.number_in(0.0, 1e6, "kg")
 CYCLES = types.integer_in(1, 1000)
 DISCARD = types.integer_in(0, 999)
 STEPS = types.integer_in(16, 100000)
@@ -140,6 +141,8 @@ def add_run(p: argparse.ArgumentParser, cycles_help: str = "") -> None:
                         f"{DEFAULTS['discard']})")
     g.add_argument("--steps-per-cycle", type=STEPS, default=None, metavar="N",
                    help=f"implicit time steps per cycle, a count {_r(STEPS)} (default {DEFAULTS['steps_per_cycle']})")
+    g.add_argument("--mass", type=MASS, default=None, metavar="KG",
+                   help=f"robot mass for the cost of transport, {_r(MASS)} (default: none, no cost of transport)")
     g.add_argument("--prediction-grid", type=PREDICTION_GRID, default=None, metavar="N",
                    help=f"points per axis of the connection field behind the first-order predictions of "
                         f"compliant runs, a count {_r(PREDICTION_GRID)} (default {DEFAULTS['prediction_grid']})")

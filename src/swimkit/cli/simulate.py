@@ -60,7 +60,7 @@ def compliant_config(args, compliance: str, G_values: tuple = (), stiffness=None
         slack_ratio=opt.value(args, "slack_ratio"), amplitude_deg=opt.value(args, "amplitude"),
         period=opt.value(args, "period"), cycles=cycles, discard=discard,
         steps_per_cycle=opt.value(args, "steps_per_cycle"), grid_points=opt.value(args, "prediction_grid"),
-        joint_limit_deg=opt.joint_limit_deg(args))
+        joint_limit_deg=opt.joint_limit_deg(args), mass_kg=args.mass)
 
 
 def run_compliant(args, config, progress, desc: str):
@@ -86,7 +86,7 @@ def run(args) -> int:
             config = prescribed.PrescribedConfig(
                 swimmer=opt.swimmer(args), gait=opt.value(args, "gait"), amplitude_deg=opt.value(args, "amplitude"),
                 period_s=opt.value(args, "period"), cycles=opt.value(args, "cycles", 1),
-                area_method=opt.value(args, "area_method", "auto"))
+                area_method=opt.value(args, "area_method", "auto"), mass_kg=args.mass)
             result = prescribed.run(config)
             record = result.to_dict()
             summary = prescribed.format_summary(result)
