@@ -63,9 +63,33 @@ def compliant_config(args, compliance: str, G_values: tuple = (), stiffness=None
         joint_limit_deg=opt.joint_limit_deg(args), mass_kg=args.mass)
 
 
+#: Rough cost of one compliant time step per RFT element of one batch row on the reference machine,
+#: s (granular: one unbatched 200-step cycle of the 37-element paper robot in 3.5 ms), for the
+#: estimate printed before long runs.
+SECONDS_PER_ELEMENT_STEP = 3.5e-3 / (200 * 37)
+ESTIMATE_SECONDS = 20.0
+
+
+def estimate_seconds(config) -> float:
+    """Roughly how long a compliant run of ``config`` takes on 2 cores, s: the time loop and the
+    connection field behind the predictions."""
+    from .field import SECONDS_PER_POINT_ELEMENT
+
+    body = config.swimmer.build_body()
+    elements = body.n_links * body.elements_per_link + body.head_elements
+    rows = len(config.G_values) if config.compliance == "cable" else (
+        len(config.stiffness) if isinstance(config.stiffness, tuple) else 1)
+    loop = config.cycles * config.steps_per_cycle * elements * SECONDS_PER_ELEMENT_STEP * rows / min(rows, 2)
+    return loop + config.grid_points ** 2 * elements * SECONDS_PER_POINT_ELEMENT[config.swimmer.medium]
+
+
 def run_compliant(args, config, progress, desc: str):
     from ..experiments import compliance
 
+    seconds = estimate_seconds(config)
+    if seconds > ESTIMATE_SECONDS:
+        progress.note(f"{desc}: about {seconds:.0f} s on 2 cores ({config.cycles} cycles x {config.steps_per_cycle} "
+                      f"steps and a {config.grid_points} x {config.grid_points} prediction field)")
     progress.stage(desc, config.cycles * config.steps_per_cycle)
     result = compliance.run(config, progress=progress)
     progress.close_stage()

@@ -172,22 +172,32 @@ class OptimizationStudyResult:
         return out
 
 
-def run(config: OptimizationStudyConfig) -> OptimizationStudyResult:
-    """Run the study (see the module docstring)."""
+def run(config: OptimizationStudyConfig, progress=None) -> OptimizationStudyResult:
+    """Run the study (see the module docstring). ``progress(done, total)`` counts its units of
+    work: the optimum (1), the learning iterations, the polish (1) and the circular commands (1)."""
     t0 = time.perf_counter()
+    iterations = config.synthesis.iterations
+    total = 1 + iterations + (1 if config.polish_iterations else 0) + 1
+    tick = progress if progress is not None else (lambda done, n: None)
+    tick(0, total)
     body, medium = config.swimmer.build()
     optimum = optimize_emergent_gait(body, medium, config.problem)
+    tick(1, total)
     G = np.asarray(config.G_values, float)
     # The robot's joint stops at the box: the learning loop cannot drive a joint past them.
     joints = cable_joints_for_target(optimum.gait, G, medium, body.link_length,
                                      joint_limit=config.problem.joint_limit)
-    synth = synthesize_commands(body, medium, joints, optimum.gait, config.synthesis)
+    synth = synthesize_commands(body, medium, joints, optimum.gait, config.synthesis,
+                                progress=lambda it, n: tick(1 + min(it, iterations), total))
+    tick(1 + iterations, total)
     polished = None
     if config.polish_iterations:
         polished = _polish(body, medium, joints, synth, optimum, config)
+        tick(2 + iterations, total)
     circle = compliance.run(compliance.CompliantRunConfig(
         swimmer=config.swimmer, G_values=tuple(config.G_values), amplitude_deg=config.circle_amplitude_deg,
         period=config.problem.period, grid_points=21, joint_limit_deg=math.degrees(config.problem.joint_limit)))
+    tick(total, total)
     record = provenance(config=config, body=body, medium=medium, frame=body.frame)
     return OptimizationStudyResult(config=config, G=G, optimum=optimum, synthesis=synth, polished=polished,
                                    circle=circle, elapsed_s=time.perf_counter() - t0, provenance=record,
