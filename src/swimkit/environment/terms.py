@@ -46,7 +46,14 @@ class ForceTerm(ABC):
         """
 
     def kernel_spec(self) -> tuple[int, np.ndarray] | None:
-        """``(kind, params)`` of the compiled law, or None (the generic driver then runs it)."""
+        """``(kind, params)`` of the compiled law, or None (the generic driver then runs it).
+        ``params`` (k,) is one row of the kernel's term table, or (n, k) n rows of one kind (a
+        term with many parts, e.g. one row per pillar)."""
+        return None
+
+    def shape_jacobian(self, body, g: np.ndarray, alpha: np.ndarray, q: np.ndarray, t: np.ndarray) -> np.ndarray | None:
+        """``d value / d alpha`` (B, P, n_joints) per rad, or None (the term does not depend on the
+        shape, or its Jacobian omits it). A compliant step chains it through ``dt``."""
         return None
 
     def force_scale(self, body) -> float:
@@ -62,7 +69,10 @@ class ForceTerm(ABC):
 class CompiledTerm(ForceTerm):
     """A term whose law is compiled: :meth:`generalised_force` calls the kernel."""
 
-    def generalised_force(self, body, g, alpha, q, t):
+    def evaluate(self, body, g, alpha, q, t) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """``(value, jq, jg, ja, worst)`` of the compiled law at a batch of states: the
+        generalised force and its Jacobians in q, the pose and the shape, and the largest pillar
+        penetration (M,) m (-1e300 for a term without pillars)."""
         from ..kernels.batch import terms_batch
 
         spec = pack_terms([self])
@@ -72,8 +82,15 @@ class CompiledTerm(ForceTerm):
         m, npar = q.shape
         t = kernel_array(np.broadcast_to(np.asarray(t, float), (m,)))
         value, jq, jg = np.empty((m, npar)), np.empty((m, npar, npar)), np.empty((m, npar, 3))
-        terms_batch(spec, body.kernel_spec(), g, alpha, q, t, value, jq, jg)
-        return value, jq, jg
+        ja, worst = np.empty((m, npar, npar - 3)), np.empty(m)
+        terms_batch(spec, body.kernel_spec(), g, alpha, q, t, value, jq, jg, ja, worst)
+        return value, jq, jg, ja, worst
+
+    def generalised_force(self, body, g, alpha, q, t):
+        return self.evaluate(body, g, alpha, q, t)[:3]
+
+    def shape_jacobian(self, body, g, alpha, q, t):
+        return self.evaluate(body, g, alpha, q, t)[3]
 
 
 @dataclass(frozen=True)
@@ -128,11 +145,19 @@ class Tether(CompiledTerm):
 
 
 def pack_terms(terms) -> TermSpec:
-    """The kernel bundle of a list of compiled terms (each must have a ``kernel_spec``)."""
-    kinds = np.zeros(len(terms), dtype=np.int64)
-    params = np.zeros((len(terms), TERM_PARAMS))
-    for i, term in enumerate(terms):
+    """The kernel bundle of a list of compiled terms (each must have a ``kernel_spec``; a 2-D
+    ``params`` gives one row per line)."""
+    kinds: list[int] = []
+    rows: list[np.ndarray] = []
+    for term in terms:
         kind, p = term.kernel_spec()
-        kinds[i] = kind
-        params[i, :len(p)] = p
-    return TermSpec(kinds, params)
+        p = np.atleast_2d(np.asarray(p, float))
+        if p.shape[1] > TERM_PARAMS:
+            raise ValueError(f"{type(term).__name__}: {p.shape[1]} parameters per row, the kernel takes {TERM_PARAMS}")
+        for line in p:
+            kinds.append(int(kind))
+            row = np.zeros(TERM_PARAMS)
+            row[:line.size] = line
+            rows.append(row)
+    params = np.array(rows).reshape(len(rows), TERM_PARAMS)
+    return TermSpec(kernel_array(np.array(kinds, dtype=np.int64), np.int64), kernel_array(params))

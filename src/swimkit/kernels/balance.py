@@ -177,9 +177,11 @@ def step_pose(ctx, x, out):
 
 
 @njit(cache=True, error_model="numpy")
-def term_residual(kinds, params, g_prev, xi_prev, hp, time, x, g, tval, tjq, tjg, r, n):
-    """Add the force terms at the pose inside the step (into ``g``) to ``r[:n]``; keeps their
-    values and Jacobians in ``tval``, ``tjq``, ``tjg``."""
+def term_residual(kinds, params, g_prev, xi_prev, hp, time, x, g, tval, tjq, tjg, tja, seg, frame, n_links, L, rr,
+                  r, n):
+    """Add the force terms at the pose inside the step (into ``g``) on the geometry ``seg``,
+    ``frame`` to ``r[:n]``; keeps their values and Jacobians in ``tval``, ``tjq``, ``tjg``,
+    ``tja``."""
     npar = tval.shape[0]
     pose_in_step(g_prev, xi_prev, hp, x, g)
     for p in range(npar):
@@ -188,6 +190,8 @@ def term_residual(kinds, params, g_prev, xi_prev, hp, time, x, g, tval, tjq, tjg
             tjq[p, k] = 0.0
         for k in range(3):
             tjg[p, k] = 0.0
-    add_terms(kinds, params, g, x, time, tval, tjq, tjg)
+        for k in range(npar - 3):
+            tja[p, k] = 0.0
+    add_terms(kinds, params, g, x, time, tval, tjq, tjg, tja, seg, frame, n_links, L, rr)
     for p in range(n):
         r[p] += tval[p]

@@ -55,16 +55,18 @@ def cable_region_batch(G, amplitude, slack_ratio, psi, lo, hi):
 
 
 @njit(cache=True)
-def terms_batch(terms, body, g, alpha, q, t, value, jq, jg):
+def terms_batch(terms, body, g, alpha, q, t, value, jq, jg, ja, worst):
     """Force terms at poses (M, 3), shapes (M, nj), velocities (M, P), times (M,): value (M, P),
-    jq (M, P, P), jg (M, P, 3)."""
+    jq (M, P, P), jg (M, P, 3), ja (M, P, nj), and the largest pillar penetration (M,) m."""
     ws = workspace(body, 1.0)
     for m in range(alpha.shape[0]):
         set_geometry(body, alpha[m], ws)
         value[m] = 0.0
         jq[m] = 0.0
         jg[m] = 0.0
-        add_terms(terms.kinds, terms.params, g[m], q[m], t[m], value[m], jq[m], jg[m])
+        ja[m] = 0.0
+        worst[m] = add_terms(terms.kinds, terms.params, g[m], q[m], t[m], value[m], jq[m], jg[m], ja[m], ws.seg,
+                             ws.frame, body.n_links, body.link_length, 0.5 * body.diameter)
 
 
 @njit(cache=True, nogil=True)

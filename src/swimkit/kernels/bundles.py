@@ -20,6 +20,7 @@ JOINT_CABLE = 1
 
 TERM_WORLD_FORCE = 1
 TERM_TETHER = 2
+TERM_PILLARS = 3
 
 FRAME_AVERAGE = 0
 FRAME_MIDDLE = 1
@@ -75,6 +76,8 @@ class JointSpec(NamedTuple):
     kind : JOINT_SPRING (``tau = K (psi - alpha)``, ``K`` (B, nj, nj) N m/rad) or JOINT_CABLE
     (``G`` (B,), ``amplitude`` A_psi (nj,) rad, ``k_skin``, ``k_cable`` N m/rad, ``slack_ratio``).
     ``stop`` > 0 adds hard joint stops at +-stop rad, one-sided springs of ``stop_stiffness``.
+    ``tau_max`` > 0 saturates the torque each actuator delivers (N m; :func:`.laws.torque_limit`):
+    the whole spring torque, the cable part of the cable scheme (the skin acts beside the motor).
     """
 
     kind: int
@@ -86,10 +89,14 @@ class JointSpec(NamedTuple):
     slack_ratio: float
     stop: float
     stop_stiffness: float
+    tau_max: float = 0.0
 
 
 class TermSpec(NamedTuple):
-    """Force terms beyond the medium: ``kinds`` (T,) int64 and ``params`` (T, TERM_PARAMS)."""
+    """Force terms beyond the medium: ``kinds`` (T,) int64 and ``params`` (T, TERM_PARAMS).
+
+    A term with many parts takes one row per part: TERM_PILLARS has one row per pillar
+    (:mod:`.terms` lists each kind's parameters)."""
 
     kinds: np.ndarray
     params: np.ndarray
@@ -140,7 +147,8 @@ class Workspace(NamedTuple):
     ``tjq`` (P, P), ``tjg`` (P, 3). The medium alone at the last evaluation of a compliant step:
     ``phi`` (P,) and ``mstate`` (2,) (its dissipation; 1 where the accepted point was the last
     evaluated, so that ``phi`` belongs to it). Newton: ``r`` .. ``rhs``. The step loops: ``xs``
-    .. ``uxs``; ``guide`` (2,) the viscous guide's coefficients.
+    .. ``uxs``; ``guide`` (2,) the viscous guide's coefficients. ``tja`` (P, nj): the force terms'
+    Jacobian in the shape (a compliant step chains it through ``d alpha / d alpha_dot = dt``).
     """
 
     ds: np.ndarray
@@ -186,6 +194,7 @@ class Workspace(NamedTuple):
     uxi: np.ndarray
     uxs: np.ndarray
     guide: np.ndarray
+    tja: np.ndarray
 
 
 class StepContext(NamedTuple):

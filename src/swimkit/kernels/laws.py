@@ -14,7 +14,8 @@ The creep speed used is ``v0 * creep`` (``creep`` > 1 during continuation, 1 oth
 Joints return the torque each joint delivers in the +alpha sense (N m) and the stiffness
 ``-d tau / d alpha`` (N m/rad): a linear series spring ``K (psi - alpha)``, or the paper's cable
 scheme (skin ``-k_skin alpha`` plus one-sided cable springs past the compliant region
-``[alpha_min(psi), alpha_max(psi)]``), either with optional hard stops at ``+-stop``.
+``[alpha_min(psi), alpha_max(psi)]``), either with optional hard stops at ``+-stop`` and an
+optional actuator torque limit ``tau_max`` (:func:`torque_limit`).
 
 The media's laws are scalar functions of plain numbers (:func:`viscous_law`, :func:`granular_law`),
 inlined into the element loops of the balance; :func:`joint_torques` takes the joint bundle's
@@ -151,15 +152,52 @@ def joint_stops(stop, stop_stiffness, alpha, tau, kmat):
             kmat[i, i] += stop_stiffness
 
 
+#: The saturation is exact below ``(1 - SAT_BAND) tau_max`` (:func:`torque_limit`).
+SAT_BAND = 0.05
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def saturate(x):
+    """Smooth unit saturation ``(S(x), S'(x))``: ``S = x`` for ``|x| <= 1 - SAT_BAND``, beyond it
+    ``sign(x) (1 - SAT_BAND exp(-(|x| - 1 + SAT_BAND) / SAT_BAND))`` (C1, tends to +-1)."""
+    x0 = 1.0 - SAT_BAND
+    ax = abs(x)
+    if ax <= x0:
+        return x, 1.0
+    e = math.exp(-(ax - x0) / SAT_BAND)
+    v = 1.0 - SAT_BAND * e
+    return (v if x > 0 else -v), e
+
+
+@njit(cache=True, error_model="numpy")
+def torque_limit(kind, k_skin, tau_max, alpha, tau, kmat):
+    """Saturate the torque the actuators deliver at ``tau_max`` N m (in place): the series servo of
+    a position-controlled motor in its stiff limit delivers ``tau_max S(tau_motor / tau_max)``
+    (:func:`saturate`). The motor's share is the whole torque of a series spring and the cable
+    part of the cable scheme (the skin ``-k_skin alpha`` acts between the links, beside it)."""
+    nj = alpha.shape[0]
+    for i in range(nj):
+        skin = -k_skin * alpha[i] if kind != JOINT_SPRING else 0.0
+        kskin = k_skin if kind != JOINT_SPRING else 0.0
+        tm = tau[i] - skin
+        sv, ds = saturate(tm / tau_max)
+        tau[i] = skin + tau_max * sv
+        for j in range(nj):
+            km = kmat[i, j] - (kskin if i == j else 0.0)
+            kmat[i, j] = km * ds + (kskin if i == j else 0.0)
+
+
 @njit(cache=True, error_model="numpy")
 def joint_torques(kind, K, G, amplitude, k_skin, k_cable, slack_ratio, stop, stop_stiffness, row, alpha, psi,
-                  tau, kmat):
+                  tau, kmat, tau_max=0.0):
     """Torque ``tau`` (nj,) N m and stiffness ``kmat`` (nj, nj) N m/rad of batch row ``row`` of the
     joint law with the fields of :class:`~swimkit.kernels.bundles.JointSpec`."""
     if kind == JOINT_SPRING:
         spring_torques(K, row, alpha, psi, tau, kmat)
     else:
         cable_torques(G, amplitude, k_skin, k_cable, slack_ratio, row, alpha, psi, tau, kmat)
+    if tau_max > 0.0:
+        torque_limit(kind, k_skin, tau_max, alpha, tau, kmat)
     if stop > 0.0:
         joint_stops(stop, stop_stiffness, alpha, tau, kmat)
 
@@ -168,4 +206,4 @@ def joint_torques(kind, K, G, amplitude, k_skin, k_cable, slack_ratio, stop, sto
 def joint_law(joints, row, alpha, psi, tau, kmat):
     """Torque ``tau`` (nj,) N m and stiffness ``kmat`` (nj, nj) N m/rad of batch row ``row``."""
     joint_torques(joints.kind, joints.K, joints.G, joints.amplitude, joints.k_skin, joints.k_cable,
-                  joints.slack_ratio, joints.stop, joints.stop_stiffness, row, alpha, psi, tau, kmat)
+                  joints.slack_ratio, joints.stop, joints.stop_stiffness, row, alpha, psi, tau, kmat, joints.tau_max)

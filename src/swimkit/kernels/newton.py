@@ -23,7 +23,7 @@ from numba import njit
 from .balance import medium_jacobian, medium_pass, shape_velocity_part, term_residual
 from .bundles import JOINT_SPRING, MODE_COMPLIANT
 from .geometry import chain_geometry
-from .laws import cable_torques, joint_stops, spring_torques
+from .laws import cable_torques, joint_stops, spring_torques, torque_limit
 from .linalg import least_squares_step, scaled_norm, solve_small
 
 
@@ -55,7 +55,9 @@ def solve(ctx, body, medium, joints, terms, settings, ws, x, scale):
     ds, offsets, starts, chain, dchain = ws.ds, ws.offsets, ws.starts, ws.chain, ws.dchain
     backbone, frame_pose, seg, frame, segv, lj = ws.backbone, ws.frame_pose, ws.seg, ws.frame, ws.segv, ws.lj
     alpha, tau, kmat = ws.alpha, ws.tau, ws.kmat
-    g, tval, tjq, tjg, phi, mstate = ws.g, ws.tval, ws.tjq, ws.tjg, ws.phi, ws.mstate
+    g, tval, tjq, tjg, tja, phi, mstate = ws.g, ws.tval, ws.tjq, ws.tjg, ws.tja, ws.phi, ws.mstate
+    jtmax = joints.tau_max
+    nl, L, rr = body.n_links, body.link_length, 0.5 * body.diameter
     r, J, tr, tJ, step, tx, bx, br = ws.r, ws.J, ws.tr, ws.tJ, ws.step, ws.tx, ws.bx, ws.br
     lu, rhs = ws.lu, ws.rhs
     nj = alpha.shape[0]
@@ -94,12 +96,15 @@ def solve(ctx, body, medium, joints, terms, settings, ws, x, scale):
                 spring_torques(jK, row, alpha, target, tau, kmat)
             else:
                 cable_torques(jG, jamp, jks, jkc, jslack, row, alpha, target, tau, kmat)
+            if jtmax > 0.0:
+                torque_limit(jkind, jks, jtmax, alpha, tau, kmat)
             if jstop > 0.0:
                 joint_stops(jstop, jstopk, alpha, tau, kmat)
             for i in range(nj):
                 tr[3 + i] += tau[i]
         if nterms > 0:
-            term_residual(tkinds, tparams, g_prev, xi_prev, hp, time, tx, g, tval, tjq, tjg, tr, n)
+            term_residual(tkinds, tparams, g_prev, xi_prev, hp, time, tx, g, tval, tjq, tjg, tja, seg, frame, nl, L,
+                          rr, tr, n)
         if li != -3:
             tn = scaled_norm(tr, scale, n)
             fresh = True  # ws holds the laws' Jacobians at the accepted point
@@ -159,6 +164,9 @@ def solve(ctx, body, medium, joints, terms, settings, ws, x, scale):
                 J[p, 0] += hp * (tjg[p, 0] * cc + tjg[p, 1] * ss)
                 J[p, 1] += hp * (-tjg[p, 0] * ss + tjg[p, 1] * cc)
                 J[p, 2] += hp * tjg[p, 2]
+                if compliant:  # the shape inside the step, alpha = base + dt alpha_dot
+                    for j in range(nj):
+                        J[p, 3 + j] += dt * tja[p, j]
         # the Newton direction step = -J^-1 r (least squares where J is singular)
         ok = solve_small(J, r, step, lu, rhs, n)
         if ok:

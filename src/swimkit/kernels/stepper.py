@@ -30,12 +30,12 @@ from numba import njit
 
 from .balance import medium_pass, set_geometry, step_pose
 from .bundles import (FAIL_INITIAL, FAIL_STEP, MEDIUM_GRANULAR, MEDIUM_VISCOUS, MODE_COMPLIANT,
-                      MODE_PRESCRIBED, OK, TERM_PARAMS, MediumSpec, StepContext, TermSpec,
+                      MODE_PRESCRIBED, OK, TERM_PARAMS, TERM_PILLARS, MediumSpec, StepContext, TermSpec,
                       Workspace)
 from .geometry import chain_geometry, element_lengths, element_offsets, n_elements, n_segments, segment_starts
 from .linalg import copy1
 from .newton import solve
-from .terms import add_terms
+from .terms import add_terms, pillar_gap
 
 
 @njit(cache=True)
@@ -59,7 +59,8 @@ def workspace(body, guide_drag_ratio):
                      np.zeros(npar), np.zeros(npar), np.zeros(npar), np.zeros(npar),
                      np.zeros((npar, npar)), np.zeros(npar),
                      np.zeros(npar), np.zeros(npar), np.zeros(npar), np.zeros(nj), np.zeros(nj), np.zeros(3),
-                     np.zeros(3), np.zeros(nj), np.zeros(nj), np.zeros(3), np.zeros(3), np.zeros(npar), guide)
+                     np.zeros(3), np.zeros(nj), np.zeros(nj), np.zeros(3), np.zeros(3), np.zeros(npar), guide,
+                     np.zeros((npar, nj)))
 
 
 @njit(cache=True)
@@ -121,6 +122,10 @@ def compliant_row(row, k0, k1, bdf2, h, t, alpha, qs, pose, psi, psi_dot0, scale
     nj = alpha.shape[2]
     npar = 3 + nj
     x, base, target, zero3, gnew = ws.sx, ws.sbase, ws.starget, ws.zero3, ws.gnew
+    with_pillars = False
+    for i in range(terms.kinds.shape[0]):
+        if terms.kinds[i] == TERM_PILLARS:
+            with_pillars = True
     if k0 == 0:
         for j in range(nj):
             base[j] = alpha[row, 0, j]
@@ -168,6 +173,10 @@ def compliant_row(row, k0, k1, bdf2, h, t, alpha, qs, pose, psi, psi_dot0, scale
             step_pose(ctx, x, gnew)
             for i in range(3):
                 pose[row, k + 1, i] = gnew[i]
+            if with_pillars and capped_step(row, k, h, t, alpha, qs, pose, psi, scale, body, medium, joints, terms,
+                                            settings, ws, x):
+                filled[row, k + 1] = 0
+                continue
             if ws.mstate[1] == 1.0:  # the medium and the terms were last evaluated at x
                 record_outputs(row, k + 1, ws.phi, ws.tval, ws.mstate[0], terms.kinds.shape[0] > 0, torques,
                                dissipation, filled)
@@ -183,6 +192,51 @@ def compliant_row(row, k0, k1, bdf2, h, t, alpha, qs, pose, psi, psi_dot0, scale
             fail_step[row] = k + 1
             fail_norm[row] = norm
             return
+
+
+#: A step is capped where a capsule comes within this distance (m) plus the step's travel of a pillar.
+NEAR_PILLAR = 0.01
+#: At most this many substeps replace one capped step.
+MAX_CAP_SUBSTEPS = 64
+
+
+@njit(cache=True)
+def max_travel(seg, x, n_links, L, h):
+    """The largest distance (m) a point of the links' axes moves in time ``h`` at velocity ``x``
+    (the segments' ends, where the speed along a straight segment is largest)."""
+    npar = seg.shape[2]
+    best = 0.0
+    for sg in range(n_links):
+        a = 0.0
+        b0 = 0.0
+        b1 = 0.0
+        for p in range(npar):
+            a += seg[0, sg, p] * x[p]
+            b0 += seg[1, sg, p] * x[p]
+            b1 += seg[2, sg, p] * x[p]
+        for u in (0.0, L):
+            b = b0 + u * b1
+            v = math.sqrt(a * a + b * b)
+            if v > best:
+                best = v
+    return best * h
+
+
+@njit(cache=True)
+def capped_step(row, k, h, t, alpha, qs, pose, psi, scale, body, medium, joints, terms, settings, ws, x):
+    """Near a pillar, redo step k of ``row`` (already written at k + 1) by backward-Euler substeps
+    so that no point of the body travels more than the pillars' step cap per substep. Returns True
+    where the substeps replaced the step (a failed substep sequence keeps the converged step)."""
+    gap, cap = pillar_gap(terms.kinds, terms.params, pose[row, k + 1], ws.frame, body.n_links, body.link_length,
+                          0.5 * body.diameter)
+    if cap <= 0.0:
+        return False
+    travel = max_travel(ws.seg, qs[row, k + 1], body.n_links, body.link_length, h)
+    if travel <= cap or gap > NEAR_PILLAR + travel:
+        return False
+    m = min(MAX_CAP_SUBSTEPS, int(math.ceil(travel / cap)))
+    conv, norm = substeps(row, k, m, h, t, alpha, qs, pose, psi, scale, body, medium, joints, terms, settings, ws, x)
+    return conv
 
 
 @njit(cache=True)
@@ -386,6 +440,7 @@ def state_outputs(b0, b1, t, alpha, qs, pose, body, medium, terms, torques, diss
     kind, coef = medium.kind, medium.coefficients
     kinds, params = terms.kinds, terms.params
     zero_jg = np.zeros((npar, 3))
+    zero_ja = np.zeros((npar, nj))
     for sg in range(segv.shape[0]):
         for i in range(3):
             segv[sg, i] = 0.0
@@ -398,7 +453,8 @@ def state_outputs(b0, b1, t, alpha, qs, pose, body, medium, terms, torques, diss
             if kinds.shape[0] > 0:
                 for p in range(npar):
                     tval[p] = 0.0
-                add_terms(kinds, params, pose[b, k], qs[b, k], t[k], tval, tjq, zero_jg)
+                add_terms(kinds, params, pose[b, k], qs[b, k], t[k], tval, tjq, zero_jg, zero_ja, seg, frame, body.n_links,
+                          body.link_length, 0.5 * body.diameter)
                 for p in range(npar):
                     phi[p] += tval[p]
             for j in range(nj):
