@@ -119,9 +119,9 @@ def pillar_term(prm, g, c, s, q, value, jq, jg, ja, seg, frame, n_links, L, rr):
                 gnc2 = seg[1, sg, qq] + uc * seg[2, sg, qq]
                 gtau2 = -an * gtc2 + at * gnc2
                 jq[pp, qq] -= mu * fn * dphi * gtau * gtau2
-                if qq >= 3:  # d p / d alpha_j = -G^T nu (shape column)
+                if qq >= 3:  # d p / d alpha_j = G^T nu (shape column): the point moves toward c
                     gnu2 = at * gtc2 + an * gnc2
-                    ja[pp, qq - 3] += fp * gnu2
+                    ja[pp, qq - 3] -= fp * gnu2
     return worst
 
 

@@ -1,0 +1,1 @@
+"""Analyses of simulated runs: obstacle outcomes and metrics (:mod:`.obstacles`)."""

@@ -1,0 +1,447 @@
+"""Outcomes and metrics of a swimmer meeting rigid pillars, for one run and for a grid of trials.
+
+The world frame is the swimmer's start frame: the body frame starts at ``(0, offset)`` heading
+along +x (``offset`` the impact parameter, m); the layout is fixed (by default the paper's row,
+its centre line one body length ahead of the head tip of the start shape at phase 0, the middle
+pillar on the x axis). Definitions (``d`` the body diameter, distances along the initial
+heading):
+
+* entry: the first instant a capsule comes within 1 cm of a pillar (gap < 0.01 m);
+* traversed: the rear end of the last link crosses the layout's far tangent line (largest
+  ``x + R``, plus ``d/2``) within 10 cycles of entry (``window_cycles``; see
+  :class:`ObstacleConfig` for media too slow for 10);
+* jammed: not traversed, and the mean forward progress over the last 3 cycles of that window is
+  below 0.1 x the free-medium displacement per cycle of the same command and G;
+* escaped: entered, neither traversed nor jammed (deflected around the row); ``no-entry``: the
+  run never reached the pillars;
+* saturated (a flag beside the outcome): an actuator at its torque limit for more than 20% of one
+  cycle.
+
+Metrics: cycles to traverse (from entry), speed ratio (forward speed from entry to the traverse,
+or to the end of the window, over the free speed), scattering angle (cycle-mean heading over the
+cycle after the exit or the window's last cycle, minus over the cycle before entry), peak contact
+force (largest sum of normal forces at an instant, N), maximum penetration (m), per-joint RMS and
+peak deviation of alpha(t) from the free emergent gait (same command, G and start phase) at the
+instants of contact (the paper's head "hooking" and tail "deflection"). The medium is unchanged
+RFT near the pillars.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+import time
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+
+import numpy as np
+
+from ..dynamics.forward import simulate
+from ..environment.contact import (DEFAULT_FRICTION, DEFAULT_ONSET, DEFAULT_STEP_CAP, DEFAULT_STIFFNESS,
+                                   PillarContact)
+from ..environment.pillars import (LAYOUTS, PillarLayout, hex_lattice, paper_row, random_field, read_csv,
+                                   square_lattice)
+from ..errors import InputError
+from ..experiments.swimmer import SwimmerConfig
+from ..gaits.base import Gait
+from ..gaits.circle import CircleGait
+from ..gaits.fourier import FourierGait
+from ..gaits.shifted import PhaseShifted
+from ..joints.actuator import DEFAULT_TORQUE_LIMIT, TorqueLimited
+from ..joints.cable import CableJoints
+from ..provenance import provenance
+from ..validation import check_int, check_nonnegative, check_positive
+
+ENTRY_GAP = 0.01
+WINDOW_CYCLES = 10
+JAM_CYCLES = 3
+JAM_FRACTION = 0.1
+SATURATION_FRACTION = 0.2
+OUTCOMES = ("traversed", "jammed", "escaped", "no-entry")
+
+
+def read_command_csv(path: str | Path, order: int = 10) -> FourierGait:
+    """The command of a ``command.csv`` that ``swimkit optimize --out`` writes (``t_s``,
+    ``psi1_deg``, ``psi2_deg``, ...; one period, sampled), as a periodic Fourier series of
+    ``order`` fitted to the samples."""
+    path = Path(path)
+    if not path.is_file():
+        raise InputError(f"command file {path} does not exist", "command")
+    with open(path, newline="") as f:
+        rows = [r for r in csv.reader(line for line in f if not line.startswith("#")) if r]
+    if not rows or rows[0][:3] != ["t_s", "psi1_deg", "psi2_deg"]:
+        raise InputError(f"command file {path}: the header must start with t_s,psi1_deg,psi2_deg", "command")
+    try:
+        data = np.array([[float(v) for v in r[:3]] for r in rows[1:]])
+    except ValueError as exc:
+        raise InputError(f"command file {path}: every value must be a number ({exc})", "command") from None
+    if data.shape[0] < 2 * order + 2 or not np.all(np.isfinite(data)):
+        raise InputError(f"command file {path}: needs at least {2 * order + 2} finite samples", "command")
+    t = data[:, 0]
+    period = float(t[-1] - t[0])
+    if period <= 0:
+        raise InputError(f"command file {path}: times must increase", "command")
+    keep = slice(0, -1) if np.allclose(data[0, 1:], data[-1, 1:], atol=1e-3) else slice(None)
+    return FourierGait.fit(t[keep] - t[0], np.radians(data[keep, 1:3]), order, period)
+
+
+@dataclass(frozen=True)
+class ObstacleConfig:
+    """One obstacle experiment (SI units; angles in degrees where named ``_deg``).
+
+    Parameters
+    ----------
+    swimmer : SwimmerConfig
+        Body and medium (default the granular preset, the paper's robot body).
+    command : Gait
+        The commanded gait (default the paper's circle, amplitude 60 deg, period 10 s).
+    G : float
+        Compliance of the cable scheme.
+    layout : str or PillarLayout
+        ``paper-row``, ``square``, ``hex``, ``random``, or a layout (e.g. from :func:`read_csv`).
+    pillar_diameter, spacing : float
+        m (the builders of :mod:`swimkit.environment.pillars`).
+    seed : int
+        Seed of a random layout and of the trial grid's jitter.
+    cycles : int or None
+        Cycles to simulate; None: enough to reach the pillars at the free speed, plus the
+        10-cycle window and 2 (at most 200).
+    steps_per_cycle : int
+    torque_limit : float or None
+        Actuator stall torque, N m (None: no limit).
+    stiffness, onset, friction, step_cap : float
+        The contact law (:class:`~swimkit.environment.contact.PillarContact`).
+    k_skin, k_cable, slack_ratio : float or None
+        The cable scheme (None: its defaults for the command).
+    window_cycles : int or None
+        Cycles after entry within which the tail must cross the far line (default 10, the
+        model's definition); None: twice the cycles the free speed needs to carry the whole body
+        past the layout (for media where 10 cycles cannot suffice even unobstructed).
+    """
+
+    swimmer: SwimmerConfig = field(default_factory=lambda: SwimmerConfig(medium="granular"))
+    command: Gait = field(default_factory=lambda: CircleGait(math.radians(60.0), 10.0))
+    G: float = 1.0
+    layout: str | PillarLayout = "paper-row"
+    pillar_diameter: float = 0.05
+    spacing: float = 0.17
+    seed: int = 0
+    cycles: int | None = None
+    steps_per_cycle: int = 200
+    torque_limit: float | None = DEFAULT_TORQUE_LIMIT
+    stiffness: float = DEFAULT_STIFFNESS
+    onset: float = DEFAULT_ONSET
+    friction: float = DEFAULT_FRICTION
+    step_cap: float = DEFAULT_STEP_CAP
+    k_skin: float | None = None
+    k_cable: float | None = None
+    slack_ratio: float = 1.5
+    window_cycles: int | None = WINDOW_CYCLES
+
+    def __post_init__(self) -> None:
+        check_nonnegative("G", self.G)
+        if self.window_cycles is not None:
+            check_int("window_cycles", self.window_cycles, 1, 10000)
+        if isinstance(self.layout, str) and self.layout not in LAYOUTS:
+            raise InputError(f"layout must be one of {LAYOUTS} or a PillarLayout, got {self.layout!r}", "layout")
+        check_positive("pillar_diameter", self.pillar_diameter, "m")
+        check_positive("spacing", self.spacing, "m")
+        if self.cycles is not None:
+            check_int("cycles", self.cycles, 1, 10000)
+        check_int("steps_per_cycle", self.steps_per_cycle, 16, 100000)
+        if self.torque_limit is not None:
+            check_positive("torque_limit", self.torque_limit, "N m")
+        if self.command.n_joints != 2:
+            raise InputError(f"the obstacle experiment runs the 3-link body: the command needs 2 joints, got "
+                             f"{self.command.n_joints}", "command")
+
+    def build(self):
+        """``(body, medium, joints_for(G array), layout)``."""
+        body, medium = self.swimmer.build()
+        return body, medium, self.build_layout(body)
+
+    def head_tip_x(self, body) -> float:
+        """x (m) of the head tip at t = 0 (phase 0, start pose at the origin)."""
+        geo = body.geometry(self.command.shape(np.array([0.0])))
+        return float(geo.backbone[0, 0, 0])
+
+    def build_layout(self, body) -> PillarLayout:
+        if isinstance(self.layout, PillarLayout):
+            return self.layout
+        x0 = self.head_tip_x(body) + body.body_length
+        d, s = self.pillar_diameter, self.spacing
+        if self.layout == "paper-row":
+            return paper_row(x0, diameter=d, spacing=s)
+        if self.layout == "square":
+            return square_lattice(x0, spacing=s, diameter=d)
+        if self.layout == "hex":
+            return hex_lattice(x0, spacing=s, diameter=d)
+        return random_field(x0, diameter=d, min_gap=max(s - d, 0.0), seed=self.seed)
+
+    def joints(self, medium, body, n: int):
+        kw = {k: v for k, v in (("k_skin", self.k_skin), ("k_cable", self.k_cable)) if v is not None}
+        j = CableJoints.for_command(self.command, np.full(n, float(self.G)), medium, body.link_length,
+                                    slack_ratio=self.slack_ratio, **kw)
+        return j if self.torque_limit is None else TorqueLimited(j, self.torque_limit)
+
+    def contact(self, layout, medium) -> PillarContact:
+        return PillarContact.for_medium(layout, medium, stiffness=self.stiffness, onset=self.onset,
+                                        friction=self.friction, step_cap=self.step_cap)
+
+    def parameters(self) -> dict:
+        return {"swimmer": self.swimmer.parameters(), "command": self.command.describe(), "G": self.G,
+                "layout": self.layout if isinstance(self.layout, str) else self.layout.name,
+                "pillar_diameter_m": self.pillar_diameter, "spacing_m": self.spacing, "seed": self.seed,
+                "cycles": self.cycles, "steps_per_cycle": self.steps_per_cycle,
+                "torque_limit_N_m": self.torque_limit, "contact_stiffness_N_per_m": self.stiffness,
+                "contact_onset_m": self.onset, "friction": self.friction, "step_cap_m": self.step_cap,
+                "k_skin_N_m_per_rad": self.k_skin, "k_cable_N_m_per_rad": self.k_cable,
+                "slack_ratio": self.slack_ratio, "window_cycles": self.window_cycles,
+                "approximation": "unchanged RFT medium near the pillars; rigid pillars"}
+
+
+@dataclass(frozen=True)
+class ObstacleRun:
+    """Outcome and metrics of one run (SI; angles in degrees; distances in BL where named)."""
+
+    offset_m: float
+    phase_deg: float
+    outcome: str
+    saturated: bool
+    entry_time_s: float | None
+    cycles_to_traverse: float | None
+    speed_ratio: float | None
+    free_displacement_per_cycle_bl: float
+    forward_progress_bl: float
+    displacement_per_cycle_bl: float
+    scattering_angle_deg: float | None
+    peak_contact_force_n: float
+    max_penetration_m: float
+    joint_deviation_rms_deg: list
+    joint_deviation_max_deg: list
+    saturation_fraction: list
+    saturation_intervals_s: list
+    contact_fraction: float
+    window_complete: bool
+
+    @property
+    def traversed(self) -> bool:
+        return self.outcome == "traversed"
+
+    @property
+    def jammed(self) -> bool:
+        return self.outcome == "jammed"
+
+    def to_dict(self) -> dict:
+        d = {k: getattr(self, k) for k in self.__dataclass_fields__}
+        d["traversed"] = self.traversed
+        d["jammed"] = self.jammed
+        d["escaped"] = self.outcome == "escaped"
+        return d
+
+
+def _intervals(mask: np.ndarray, t: np.ndarray) -> list:
+    """``[[t_start, t_end], ...]`` s of the runs of True in ``mask``."""
+    out = []
+    m = np.concatenate([[False], mask, [False]])
+    edges = np.flatnonzero(np.diff(m.astype(int)))
+    for a, b in zip(edges[::2], edges[1::2]):
+        out.append([float(t[a]), float(t[b - 1])])
+    return out
+
+
+def crossing_cycles(layout: PillarLayout, body, free_dx_bl: float) -> float:
+    """Cycles the free speed needs to carry the whole body from entry past the layout's far line."""
+    dist = layout.far_line(0.0) - layout.near_line(0.0) + body.body_length + body.diameter + ENTRY_GAP
+    return dist / max(free_dx_bl * body.body_length, 1e-9)
+
+
+def evaluate_run(traj, row: int, free, free_row: int, layout: PillarLayout, contact: PillarContact, body,
+                 offset: float, phase_deg: float, window_cycles: int | None = WINDOW_CYCLES) -> ObstacleRun:
+    """The outcome and metrics of row ``row`` of the obstacle trajectory ``traj`` against row
+    ``free_row`` of the free trajectory ``free`` (same command, G and start phase)."""
+    t, pose, alpha = traj.t, traj.pose[row], traj.alpha[row]
+    T = traj.period
+    n = traj.steps_per_cycle
+    ncyc = traj.n_cycles
+    BL = body.body_length
+    c = contact.contacts(body, pose, alpha)
+    gap = np.min(c["gap"], axis=(1, 2))
+    fsum = np.sum(c["normal_force"], axis=(1, 2))
+    pen = float(max(np.max(c["penetration"]), 0.0))
+    touching = gap < 0.0
+    free_dx = float(np.mean(free.displacement_per_cycle(discard=2)[0][free_row])) if free.n_cycles > 2 else \
+        float(np.mean(free.displacement_per_cycle(discard=0)[0][free_row]))
+    x = pose[:, 0]
+    heading = pose[:, 2]
+    # the rear end of the last link in world x
+    bb = body.geometry(alpha).backbone[:, -1]
+    rear = pose[:, 0] + np.cos(pose[:, 2]) * bb[:, 0] - np.sin(pose[:, 2]) * bb[:, 1]
+    far = layout.far_line(0.0) + body.diameter / 2
+    near_idx = np.flatnonzero(gap < ENTRY_GAP)
+    # saturation
+    sat_frac, sat_int, saturated = [0.0, 0.0], [[], []], False
+    joints = traj.joints
+    if isinstance(joints, TorqueLimited):
+        sat = joints.take(np.array([row])).saturated(alpha[None], traj.psi[row][None])[0] if joints.batch_size \
+            else joints.saturated(alpha, traj.psi[row])
+        sat_frac = [float(v) for v in sat.mean(axis=0)]
+        sat_int = [_intervals(sat[:, j], t) for j in range(sat.shape[1])]
+        for k in range(ncyc):
+            if np.any(sat[k * n:(k + 1) * n].mean(axis=0) > SATURATION_FRACTION):
+                saturated = True
+    dpc = np.diff(x[::n]) / BL
+    kept = dpc[2:] if dpc.size > 2 else dpc
+    common = dict(offset_m=float(offset), phase_deg=float(phase_deg), saturated=saturated,
+                  free_displacement_per_cycle_bl=free_dx, forward_progress_bl=float((x[-1] - x[0]) / BL),
+                  displacement_per_cycle_bl=float(np.mean(kept)), peak_contact_force_n=float(np.max(fsum)),
+                  max_penetration_m=pen, saturation_fraction=sat_frac, saturation_intervals_s=sat_int,
+                  contact_fraction=float(np.mean(touching)))
+    if near_idx.size == 0:
+        return ObstacleRun(outcome="no-entry", entry_time_s=None, cycles_to_traverse=None, speed_ratio=None,
+                           scattering_angle_deg=None, joint_deviation_rms_deg=[0.0, 0.0],
+                           joint_deviation_max_deg=[0.0, 0.0], window_complete=False, **common)
+    ke = int(near_idx[0])
+    win = window_cycles if window_cycles is not None else int(math.ceil(2 * crossing_cycles(layout, body, free_dx)))
+    kw_end = min(len(t) - 1, ke + win * n)
+    window_complete = ke + win * n <= len(t) - 1
+    crossed = np.flatnonzero(rear[ke:kw_end + 1] > far)
+    free_speed = free_dx * BL / T
+    if crossed.size:
+        kt = ke + int(crossed[0])
+        outcome = "traversed"
+        ctt = float((t[kt] - t[ke]) / T)
+        k_exit = kt
+    else:
+        kt = None
+        ctt = None
+        k_exit = kw_end
+        k0 = max(ke, kw_end - JAM_CYCLES * n)
+        progress = (x[kw_end] - x[k0]) / max((kw_end - k0) / n, 1e-9)  # m per cycle
+        outcome = "jammed" if progress < JAM_FRACTION * free_dx * BL else "escaped"
+    speed = (x[k_exit] - x[ke]) / max(t[k_exit] - t[ke], 1e-12)
+    speed_ratio = float(speed / free_speed) if free_speed != 0 else None
+    h_in = float(np.mean(heading[max(0, ke - n):ke + 1]))
+    h_out = float(np.mean(heading[k_exit:min(len(t), k_exit + n)])) if kt is not None else \
+        float(np.mean(heading[max(ke, k_exit - n):k_exit + 1]))
+    # deviation from the free gait at the same instants (same start phase), during contact
+    fa = free.alpha[free_row]
+    nf = min(len(fa), len(alpha))
+    if nf < len(alpha):  # the free run is periodic: index by phase in its last cycle
+        idx = np.arange(len(alpha))
+        last = fa[-n - 1:-1]
+        ref = np.where((idx < nf)[:, None], fa[np.minimum(idx, nf - 1)], last[idx % n])
+    else:
+        ref = fa[:len(alpha)]
+    dev = np.degrees(alpha - ref)[touching]
+    rms = [float(v) for v in np.sqrt(np.mean(dev ** 2, axis=0))] if dev.size else [0.0, 0.0]
+    mx = [float(v) for v in np.max(np.abs(dev), axis=0)] if dev.size else [0.0, 0.0]
+    return ObstacleRun(outcome=outcome, entry_time_s=float(t[ke]), cycles_to_traverse=ctt, speed_ratio=speed_ratio,
+                       scattering_angle_deg=float(np.degrees(h_out - h_in)), joint_deviation_rms_deg=rms,
+                       joint_deviation_max_deg=mx, window_complete=bool(window_complete), **common)
+
+
+@dataclass(frozen=True)
+class ObstacleResult:
+    """Runs of a grid of trials (or one run), their trajectories and the summary."""
+
+    config: ObstacleConfig
+    layout: PillarLayout
+    runs: tuple
+    trajectory: object
+    free: object
+    elapsed_s: float
+    provenance: dict
+
+    @property
+    def traversal_probability(self) -> float:
+        return float(np.mean([r.traversed for r in self.runs]))
+
+    @property
+    def traversal_probability_stderr(self) -> float:
+        p, n = self.traversal_probability, len(self.runs)
+        return float(math.sqrt(p * (1 - p) / n))
+
+    @property
+    def jam_probability(self) -> float:
+        return float(np.mean([r.jammed for r in self.runs]))
+
+    def to_dict(self) -> dict:
+        """The JSON record (keys documented in the README)."""
+        first = self.runs[0].to_dict()
+        d = {k: first[k] for k in ("outcome", "traversed", "jammed", "escaped", "saturated", "cycles_to_traverse",
+                                   "speed_ratio", "free_displacement_per_cycle_bl", "forward_progress_bl",
+                                   "displacement_per_cycle_bl", "scattering_angle_deg", "peak_contact_force_n",
+                                   "max_penetration_m", "joint_deviation_rms_deg", "joint_deviation_max_deg",
+                                   "saturation_fraction", "saturation_intervals_s", "entry_time_s")}
+        if len(self.runs) > 1:
+            d["traversal_probability"] = self.traversal_probability
+            d["traversal_probability_stderr"] = self.traversal_probability_stderr
+            d["jam_probability"] = self.jam_probability
+            d["trials"] = [r.to_dict() for r in self.runs]
+        d["layout"] = self.layout.describe()
+        d["elapsed_s"] = self.elapsed_s
+        d["parameters"] = self.config.parameters()
+        d["provenance"] = self.provenance
+        return d
+
+
+def _cycles(config: ObstacleConfig, free, layout, body, offsets) -> int:
+    if config.cycles is not None:
+        return config.cycles
+    dx = float(np.min(free.displacement_per_cycle(discard=1)[0])) * body.body_length
+    dist = layout.near_line(0.0) - config.head_tip_x(body) - body.diameter / 2
+    if dx <= 1e-4:
+        return 40
+    win = config.window_cycles
+    if win is None:
+        win = math.ceil(2 * crossing_cycles(layout, body, dx / body.body_length))
+    return int(min(300, math.ceil(dist / dx) + win + 3))
+
+
+def run(config: ObstacleConfig, offsets=(0.0,), phases_deg=(0.0,), progress=None) -> ObstacleResult:
+    """Run every (offset m, phase deg) pair (a batch: one row per pair) among the pillars, the
+    free runs (one per phase) beside them, and evaluate each."""
+    t0 = time.perf_counter()
+    offsets = np.atleast_1d(np.asarray(offsets, float))
+    phases = np.atleast_1d(np.asarray(phases_deg, float))
+    body, medium, layout = config.build()
+    oo, pp = np.meshgrid(offsets, phases, indexing="ij")
+    oo, pp = oo.ravel(), pp.ravel()
+    nb = oo.size
+    cmds_free = [PhaseShifted(config.command, math.radians(p)) for p in phases]
+    probe = simulate(body, medium, config.joints(medium, body, len(phases)), cmds_free, cycles=4,
+                     steps_per_cycle=config.steps_per_cycle)
+    cycles = _cycles(config, probe, layout, body, offsets)
+    free = simulate(body, medium, config.joints(medium, body, len(phases)), cmds_free, cycles=cycles,
+                    steps_per_cycle=config.steps_per_cycle)
+    contact = config.contact(layout, medium)
+    cmds = [PhaseShifted(config.command, math.radians(p)) for p in pp]
+    pose0 = np.column_stack([np.zeros(nb), oo, np.zeros(nb)])
+    traj = simulate(body, medium, config.joints(medium, body, nb), cmds, cycles=cycles,
+                    steps_per_cycle=config.steps_per_cycle, terms=[contact], pose0=pose0, progress=progress)
+    free_row = {float(p): i for i, p in enumerate(phases)}
+    runs = tuple(evaluate_run(traj, b, free, free_row[float(pp[b])], layout, contact, body, oo[b], pp[b],
+                              config.window_cycles) for b in range(nb))
+    prov = provenance(config=config.parameters(), layout=layout.describe(), cycles=cycles, frame=body.frame,
+                      units="SI; BL = body length; angles deg", offsets_m=offsets.tolist(),
+                      phases_deg=phases.tolist())
+    return ObstacleResult(config=replace(config, cycles=cycles), layout=layout, runs=runs, trajectory=traj,
+                          free=free, elapsed_s=time.perf_counter() - t0, provenance=prov)
+
+
+def trial_grid(config: ObstacleConfig, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """An ``n x n`` seeded grid of (offset m, phase deg): stratified uniform over one period of the
+    layout across the heading (``spacing``: one opening plus one pillar, centred on the middle
+    pillar) and over the cycle; one uniform draw per cell (``config.seed``)."""
+    check_int("trials", n, 1, 100)
+    rng = np.random.default_rng(config.seed)
+    offsets = (np.arange(n) + rng.uniform(size=n)) / n * config.spacing - config.spacing / 2
+    phases = (np.arange(n) + rng.uniform(size=n)) / n * 360.0
+    return offsets, phases
+
+
+def run_trials(config: ObstacleConfig, n: int, progress=None) -> ObstacleResult:
+    """:func:`run` over :func:`trial_grid` (``n x n`` runs)."""
+    offsets, phases = trial_grid(config, n)
+    return run(config, offsets, phases, progress=progress)
