@@ -287,6 +287,14 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", default=None, metavar="DIR", help="write command.csv (and cable_commands.csv) here (path)")
     p.add_argument("--force", action="store_true", help="overwrite existing output files in DIR")
 
+    from . import cli_obstacles
+
+    p = sub.add_parser("obstacles", help="a compliant swimmer among rigid pillars: outcome, metrics, trials",
+                       description="Run the swimmer among rigid pillars (capsule contact, actuator torque limit) "
+                                   "and report the outcome of one run or the traversal probability of a grid "
+                                   "of trials (docs/obstacles.md).")
+    cli_obstacles.add_arguments(p)
+
     p = sub.add_parser("reproduce", help="write every figure the project can make, and report.md",
                        description="Run the registered figures into DIR and write DIR/report.md with the "
                        "numbers behind them (fig-G, fig-shape and fig-velo come from the compliance run).")
@@ -606,10 +614,16 @@ def cmd_optimize(args) -> int:
 
 
 COMMANDS = {"field": cmd_field, "simulate": cmd_simulate, "sweep": cmd_sweep, "reproduce": cmd_reproduce,
-            "figure": cmd_figure, "optimize": cmd_optimize}
+            "figure": cmd_figure, "optimize": cmd_optimize, "obstacles": lambda args: _obstacles(args)}
 #: Commands that may draw figures; :func:`main` selects matplotlib's Agg backend for them (the
 #: library's plotting never selects a backend).
-FIGURE_COMMANDS = ("field", "sweep", "reproduce", "figure")
+FIGURE_COMMANDS = ("field", "sweep", "reproduce", "figure", "obstacles")
+
+
+def _obstacles(args) -> int:
+    from . import cli_obstacles
+
+    return cli_obstacles.run(args)
 
 
 def _join_negative_values(argv: list[str]) -> list[str]:
