@@ -41,7 +41,7 @@ from ..environment.contact import (DEFAULT_FRICTION, DEFAULT_ONSET, DEFAULT_STEP
                                    PillarContact)
 from ..environment.pillars import (LAYOUTS, PillarLayout, hex_lattice, paper_row, random_field, read_csv,
                                    square_lattice)
-from ..errors import InputError
+from ..errors import ConvergenceError, InputError
 from ..experiments.swimmer import SwimmerConfig
 from ..gaits.base import Gait
 from ..gaits.circle import CircleGait
@@ -343,7 +343,9 @@ def evaluate_run(traj, row: int, free, free_row: int, layout: PillarLayout, cont
 
 @dataclass(frozen=True)
 class ObstacleResult:
-    """Runs of a grid of trials (or one run), their trajectories and the summary."""
+    """Runs of a grid of trials (or one run), their trajectories and the summary. ``failures``:
+    the trials whose solve did not converge (offset, phase, message); they are left out of the
+    probabilities and listed in the JSON record as ``failed_trials``."""
 
     config: ObstacleConfig
     layout: PillarLayout
@@ -352,6 +354,7 @@ class ObstacleResult:
     free: object
     elapsed_s: float
     provenance: dict
+    failures: tuple = ()
 
     @property
     def traversal_probability(self) -> float:
@@ -379,6 +382,7 @@ class ObstacleResult:
             d["traversal_probability_stderr"] = self.traversal_probability_stderr
             d["jam_probability"] = self.jam_probability
             d["trials"] = [r.to_dict() for r in self.runs]
+            d["failed_trials"] = list(self.failures)
         d["layout"] = self.layout.describe()
         d["elapsed_s"] = self.elapsed_s
         d["parameters"] = self.config.parameters()
@@ -418,16 +422,36 @@ def run(config: ObstacleConfig, offsets=(0.0,), phases_deg=(0.0,), progress=None
     contact = config.contact(layout, medium)
     cmds = [PhaseShifted(config.command, math.radians(p)) for p in pp]
     pose0 = np.column_stack([np.zeros(nb), oo, np.zeros(nb)])
-    traj = simulate(body, medium, config.joints(medium, body, nb), cmds, cycles=cycles,
-                    steps_per_cycle=config.steps_per_cycle, terms=[contact], pose0=pose0, progress=progress)
+    kw = dict(cycles=cycles, steps_per_cycle=config.steps_per_cycle, terms=[contact])
     free_row = {float(p): i for i, p in enumerate(phases)}
-    runs = tuple(evaluate_run(traj, b, free, free_row[float(pp[b])], layout, contact, body, oo[b], pp[b],
-                              config.window_cycles) for b in range(nb))
+    failures: list = []
+    try:
+        traj = simulate(body, medium, config.joints(medium, body, nb), cmds, pose0=pose0, progress=progress, **kw)
+        trajs = [(traj, b) for b in range(nb)]
+    except ConvergenceError:
+        if nb == 1:
+            raise
+        # one row that does not converge must not hide the others: rerun row by row, and report
+        # the rows that fail (never counted as an outcome)
+        trajs = []
+        for b in range(nb):
+            try:
+                trajs.append((simulate(body, medium, config.joints(medium, body, 1), [cmds[b]], pose0=pose0[b],
+                                       **kw), 0))
+            except ConvergenceError as exc:
+                trajs.append(None)
+                failures.append({"offset_m": float(oo[b]), "phase_deg": float(pp[b]), "error": str(exc)})
+        traj = next(t for t, _ in (x for x in trajs if x is not None))
+    runs = tuple(evaluate_run(tr, r, free, free_row[float(pp[b])], layout, contact, body, oo[b], pp[b],
+                              config.window_cycles) for b, (tr, r) in ((b, x) for b, x in enumerate(trajs)
+                                                                       if x is not None))
+    if not runs:
+        raise ConvergenceError(f"obstacles: every one of the {nb} runs failed to converge ({failures[0]['error']})")
     prov = provenance(config=config.parameters(), layout=layout.describe(), cycles=cycles, frame=body.frame,
                       units="SI; BL = body length; angles deg", offsets_m=offsets.tolist(),
                       phases_deg=phases.tolist())
     return ObstacleResult(config=replace(config, cycles=cycles), layout=layout, runs=runs, trajectory=traj,
-                          free=free, elapsed_s=time.perf_counter() - t0, provenance=prov)
+                          free=free, elapsed_s=time.perf_counter() - t0, provenance=prov, failures=tuple(failures))
 
 
 def trial_grid(config: ObstacleConfig, n: int) -> tuple[np.ndarray, np.ndarray]:

@@ -49,7 +49,7 @@ class PillarLayout:
         if not (np.all(np.isfinite(x)) and np.all(np.isfinite(y))):
             raise InputError("pillar centres must be finite numbers (m)", ("x", "y"))
         if not np.all(np.isfinite(r)) or np.any(r <= 0):
-            raise InputError(f"pillar radii must be finite numbers > 0 m, got {r[~(np.isfinite(r) & (r > 0))][:3]}",
+            raise InputError(f"pillar radius must be a finite number > 0 m for every pillar, got {r[~(np.isfinite(r) & (r > 0))][:3]}",
                              "radius")
         for a in (x, y, r):
             a.setflags(write=False)

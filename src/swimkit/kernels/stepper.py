@@ -12,6 +12,14 @@ extrapolated guess nor from the previous step's velocity is solved by continuati
 speed (granular media), then by ``m`` backward-Euler substeps for ``m`` in ``settings.substeps``
 (each substep with the same rescue), the pose composed over the substeps.
 
+Near a pillar (TERM_PILLARS with a step cap > 0, a capsule within ``NEAR_PILLAR`` plus one step's
+travel of a pillar) the pose update of the step is backward Euler, ``g_{k+1} = g_k exp(h
+xi_{k+1})`` (L-stable: the stiff contact mode decays instead of ringing with period 2 steps as
+under the trapezoidal rule), and a converged step in which a point of the body travels more than
+the cap is redone by ``ceil(travel / cap)`` (at most ``MAX_CAP_SUBSTEPS``) backward-Euler
+substeps. Far from every pillar nothing changes (pillars far away reproduce free swimming
+exactly). The generic driver has neither rule: compare the two with a step cap of 0.
+
 Rigid joints (prescribed shape): the body velocity at every instant, warm-started from the
 previous instant, with the same pose update; at ``t_0`` from rest.
 
@@ -150,8 +158,9 @@ def compliant_row(row, k0, k1, bdf2, h, t, alpha, qs, pose, psi, psi_dot0, scale
             dt = 2.0 * h / 3.0
         for j in range(nj):
             target[j] = psi[row, k + 1, j]
-        if k == 0:
-            ctx = StepContext(MODE_COMPLIANT, base, dt, target, row, pose[row, 0], zero3, h, t[1], 1.0)
+        be = with_pillars and k > 0 and near_pillar(terms, body, ws, alpha[row, k], pose[row, k], qs[row, k], h)
+        if k == 0 or be:  # backward-Euler pose (first step; near a pillar: L-stable for the stiff contact)
+            ctx = StepContext(MODE_COMPLIANT, base, dt, target, row, pose[row, k], zero3, h, t[k + 1], 1.0)
         else:
             ctx = StepContext(MODE_COMPLIANT, base, dt, target, row, pose[row, k], qs[row, k, :3], 0.5 * h,
                               t[k + 1], 1.0)
@@ -184,7 +193,7 @@ def compliant_row(row, k0, k1, bdf2, h, t, alpha, qs, pose, psi, psi_dot0, scale
         # 4. a violent event within one step: backward-Euler substeps
         for m in settings.substeps:
             conv, norm = substeps(row, k, m, h, t, alpha, qs, pose, psi, scale, body, medium, joints, terms,
-                                  settings, ws, x)
+                                  settings, ws, x, be)
             if conv:
                 break
         if not conv:
@@ -223,6 +232,20 @@ def max_travel(seg, x, n_links, L, h):
 
 
 @njit(cache=True)
+def near_pillar(terms, body, ws, alpha_k, pose_k, q_k, h):
+    """True where the pillars' near-pillar stepping is on (step cap > 0) and a capsule at state k
+    (shape ``alpha_k``, pose ``pose_k``, velocity ``q_k``) lies within ``NEAR_PILLAR`` plus one
+    step's travel of a pillar (sets the workspace's geometry to ``alpha_k``)."""
+    set_geometry(body, alpha_k, ws)
+    gap, cap = pillar_gap(terms.kinds, terms.params, pose_k, ws.frame, body.n_links, body.link_length,
+                          0.5 * body.diameter)
+    if cap <= 0.0:
+        return False
+    travel = max_travel(ws.seg, q_k, body.n_links, body.link_length, h)
+    return gap < NEAR_PILLAR + travel
+
+
+@njit(cache=True)
 def capped_step(row, k, h, t, alpha, qs, pose, psi, scale, body, medium, joints, terms, settings, ws, x):
     """Near a pillar, redo step k of ``row`` (already written at k + 1) by backward-Euler substeps
     so that no point of the body travels more than the pillars' step cap per substep. Returns True
@@ -235,7 +258,8 @@ def capped_step(row, k, h, t, alpha, qs, pose, psi, scale, body, medium, joints,
     if travel <= cap or gap > NEAR_PILLAR + travel:
         return False
     m = min(MAX_CAP_SUBSTEPS, int(math.ceil(travel / cap)))
-    conv, norm = substeps(row, k, m, h, t, alpha, qs, pose, psi, scale, body, medium, joints, terms, settings, ws, x)
+    conv, norm = substeps(row, k, m, h, t, alpha, qs, pose, psi, scale, body, medium, joints, terms, settings, ws, x,
+                          True)
     return conv
 
 
@@ -257,9 +281,10 @@ def empty_terms():
 
 
 @njit(cache=True)
-def substeps(row, k, m, h, t, alpha, qs, pose, psi, scale, body, medium, joints, terms, settings, ws, x):
+def substeps(row, k, m, h, t, alpha, qs, pose, psi, scale, body, medium, joints, terms, settings, ws, x, be):
     """Step k of ``row`` by ``m`` backward-Euler substeps, the command interpolated linearly, the
-    pose composed over the substeps. Writes step k + 1 on success; returns (converged, norm)."""
+    pose composed over the substeps (trapezoidal, or backward Euler with ``be``: near a pillar).
+    Writes step k + 1 on success; returns (converged, norm)."""
     nj = alpha.shape[2]
     npar = 3 + nj
     base, target, g, gnew, xi_prev, xs = ws.ubase, ws.utarget, ws.ug, ws.gnew, ws.uxi, ws.uxs
@@ -276,8 +301,12 @@ def substeps(row, k, m, h, t, alpha, qs, pose, psi, scale, body, medium, joints,
         w = s / m
         for j in range(nj):
             target[j] = psi[row, k, j] + w * (psi[row, k + 1, j] - psi[row, k, j])
-        ctx = StepContext(MODE_COMPLIANT, base, dt, target, row, g, xi_prev, 0.5 * dt,
-                          t[k] + w * (t[k + 1] - t[k]), 1.0)
+        if be:
+            ctx = StepContext(MODE_COMPLIANT, base, dt, target, row, g, ws.zero3, dt, t[k] + w * (t[k + 1] - t[k]),
+                              1.0)
+        else:
+            ctx = StepContext(MODE_COMPLIANT, base, dt, target, row, g, xi_prev, 0.5 * dt,
+                              t[k] + w * (t[k + 1] - t[k]), 1.0)
         copy1(xs, x)
         conv, norm = solve(ctx, body, medium, joints, terms, settings, ws, x, scale)
         if not conv and medium.kind == MEDIUM_GRANULAR:
@@ -307,6 +336,10 @@ def prescribed_row(row, k0, k1, h, t, alpha, qs, pose, scale, body, medium, join
     shape and shape velocity at every step; solve ``xi`` at steps k0..k1 (k0 == 0: also t_0)."""
     nj = alpha.shape[2]
     x, base, target, gnew = ws.sx, ws.sbase, ws.starget, ws.gnew
+    with_pillars = False
+    for i in range(terms.kinds.shape[0]):
+        if terms.kinds[i] == TERM_PILLARS:
+            with_pillars = True
     start = k0
     if k0 == 0:
         for j in range(nj):
@@ -325,8 +358,11 @@ def prescribed_row(row, k0, k1, h, t, alpha, qs, pose, scale, body, medium, join
         for j in range(nj):
             base[j] = alpha[row, k + 1, j]
             target[j] = qs[row, k + 1, 3 + j]
-        ctx = StepContext(MODE_PRESCRIBED, base, 0.0, target, row, pose[row, k], qs[row, k, :3], 0.5 * h, t[k + 1],
-                          1.0)
+        if with_pillars and near_pillar(terms, body, ws, alpha[row, k], pose[row, k], qs[row, k], h):
+            ctx = StepContext(MODE_PRESCRIBED, base, 0.0, target, row, pose[row, k], ws.zero3, h, t[k + 1], 1.0)
+        else:
+            ctx = StepContext(MODE_PRESCRIBED, base, 0.0, target, row, pose[row, k], qs[row, k, :3], 0.5 * h,
+                              t[k + 1], 1.0)
         set_geometry(body, base, ws)
         for i in range(3):
             x[i] = qs[row, k, i]
