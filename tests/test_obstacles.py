@@ -269,3 +269,31 @@ def test_cli_obstacles_json_and_errors(capsys, tmp_path):
     # not overwritten without --force
     assert_one_line_error(capsys, main(["obstacles", "--cycles", "3", "--out", str(tmp_path / "o")]), "--force")
     assert_one_line_error(capsys, main(["obstacles", "--layout", str(tmp_path / "none.csv")]), "does not exist")
+
+
+@pytest.mark.slow
+def test_paper_claim_on_the_default_row(tmp_path):
+    """The paper: with the optimised command G = 1 traverses the row more often than G = 0, and the
+    circular command at G = 1 makes less progress than the optimised one. Measured with this model
+    (granular preset, paper row, tau_max 1.4 N m, mu 0.3, 6 x 6 trials, auto window): optimised
+    G = 0: 1.00 (29 of 36 converged), G = 1: 1.00 (32 of 36); circle G = 1: 0.00 (jam 0.94),
+    circle G = 0: 1.00. The second half holds; the first does not (both traverse): recorded as
+    an expected failure, not tuned away (docs/obstacles.md)."""
+    from swimkit.experiments import optimize_run
+    from swimkit.optimize.emergent import EmergentProblem
+
+    cmds = {}
+    for G in (0.0, 1.0):
+        cfg = optimize_run.OptimizeConfig(swimmer=ob.SwimmerConfig(medium="granular"), compliance="cable", G=G,
+                                          problem=EmergentProblem(joint_limit=math.radians(75), grid_points=31))
+        res = optimize_run.run(cfg)
+        optimize_run.write_outputs(res, tmp_path)
+        cmds[G] = ob.read_command_csv(tmp_path / "command.csv")
+    p = {G: ob.run_trials(ob.ObstacleConfig(G=G, command=cmds[G], window_cycles=None), 3) for G in (0.0, 1.0)}
+    circle = ob.run_trials(ob.ObstacleConfig(G=1.0, window_cycles=None), 3)
+    prog_opt = np.mean([r.forward_progress_bl for r in p[1.0].runs])
+    prog_circ = np.mean([r.forward_progress_bl for r in circle.runs])
+    assert prog_circ < prog_opt
+    if not p[1.0].traversal_probability > p[0.0].traversal_probability:
+        pytest.xfail(f"G = 1 does not traverse more often than G = 0 in this model: "
+                     f"{p[1.0].traversal_probability:.2f} vs {p[0.0].traversal_probability:.2f}")

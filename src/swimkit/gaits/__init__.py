@@ -3,6 +3,7 @@
 from .base import Gait, check_joint_limits
 from .circle import CircleGait
 from .fourier import FourierGait
+from .shifted import PhaseShifted
 from .sampled import SampledGait
 
-__all__ = ["Gait", "CircleGait", "FourierGait", "SampledGait", "check_joint_limits"]
+__all__ = ["Gait", "CircleGait", "FourierGait", "SampledGait", "PhaseShifted", "check_joint_limits"]
