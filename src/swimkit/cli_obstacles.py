@@ -27,35 +27,44 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="circle amplitude, deg (default 60)")
     g.add_argument("--period", type=cli._positive("s"), default=10.0, metavar="S", help="period, s (default 10)")
     g.add_argument("--command", default=None, metavar="FILE.csv", dest="command_file",
-                   help="the command.csv of `swimkit optimize --out` instead of --gait")
-    g.add_argument("--G", type=cli._nonnegative(""), default=1.0, metavar="G", help="compliance (default 1)")
-    g.add_argument("--k-skin", type=cli._nonnegative("N m/rad"), default=None, metavar="NM_PER_RAD")
-    g.add_argument("--k-cable", type=cli._positive("N m/rad"), default=None, metavar="NM_PER_RAD")
-    g.add_argument("--slack-ratio", type=cli._slack_ratio, default=1.5, metavar="C")
-    g.add_argument("--steps-per-cycle", type=cli._int_at_least(16, 100000), default=200, metavar="N")
+                   help="the command.csv of `swimkit optimize --out` instead of --gait (path)")
+    g.add_argument("--G", type=cli._nonnegative(""), default=1.0, metavar="G", help="compliance G, dimensionless (default 1)")
+    g.add_argument("--k-skin", type=cli._nonnegative("N m/rad"), default=None, metavar="NM_PER_RAD",
+                   help="skin stiffness, N m/rad (default: the cable scheme's)")
+    g.add_argument("--k-cable", type=cli._positive("N m/rad"), default=None, metavar="NM_PER_RAD",
+                   help="cable stiffness, N m/rad (default: the cable scheme's)")
+    g.add_argument("--slack-ratio", type=cli._slack_ratio, default=1.5, metavar="C",
+                   help="cable slack ratio l0/r, dimensionless (default 1.5)")
+    g.add_argument("--steps-per-cycle", type=cli._int_at_least(16, 100000), default=200, metavar="N",
+                   help="time steps per cycle, count (default 200)")
     g.add_argument("--torque-limit", type=cli._nonnegative("N m"), default=1.4, metavar="NM",
                    help="actuator stall torque, N m (default 1.4; 0: no limit)")
     g = p.add_argument_group("pillars and contact")
     g.add_argument("--layout", default="paper-row", metavar="paper-row|square|hex|random|FILE.csv",
-                   help="pillar layout (default paper-row) or a CSV x_m,y_m,radius_m")
-    g.add_argument("--pillar-diameter", type=cli._positive("m"), default=0.05, metavar="M")
-    g.add_argument("--spacing", type=cli._positive("m"), default=0.17, metavar="M")
+                   help="pillar layout (default paper-row) or a CSV x_m,y_m,radius_m (name or path)")
+    g.add_argument("--pillar-diameter", type=cli._positive("m"), default=0.05, metavar="M",
+                   help="pillar diameter, m (default 0.05)")
+    g.add_argument("--spacing", type=cli._positive("m"), default=0.17, metavar="M",
+                   help="pillar centre spacing, m (default 0.17)")
     g.add_argument("--offset", type=cli._finite, default=0.0, metavar="M", help="lateral start offset, m")
     g.add_argument("--phase", type=cli._finite, default=0.0, metavar="DEG", help="gait phase at the start, deg")
     g.add_argument("--trials", type=cli._int_at_least(1, 100), default=None, metavar="N",
-                   help="an N x N seeded grid of offset x phase")
-    g.add_argument("--seed", type=cli._int_at_least(0), default=0, metavar="N")
+                   help="an N x N seeded grid of offset x phase (count)")
+    g.add_argument("--seed", type=cli._int_at_least(0), default=0, metavar="N",
+                   help="seed of the trial grid and of a random layout (count, default 0)")
     g.add_argument("--cycles", type=cli._int_at_least(1, 10000), default=None, metavar="N",
-                   help="cycles to simulate (default: enough to reach the pillars, plus the window)")
+                   help="cycles to simulate, count (default: enough to reach the pillars, plus the window)")
     g.add_argument("--window-cycles", type=cli._int_at_least(1, 10000), default=10, metavar="N",
-                   help="cycles after entry within which the body must cross (default 10; 0 is not allowed)")
+                   help="cycles after entry within which the body must cross, count (default 10)")
     g.add_argument("--auto-window", action="store_true",
                    help="window = twice the cycles the free speed needs to pass the layout")
-    g.add_argument("--contact-stiffness", type=cli._positive("N/m"), default=1e4, metavar="N_PER_M")
-    g.add_argument("--friction", type=cli._nonnegative(""), default=0.3, metavar="MU")
+    g.add_argument("--contact-stiffness", type=cli._positive("N/m"), default=1e4, metavar="N_PER_M",
+                   help="contact stiffness k, N/m (default 1e4)")
+    g.add_argument("--friction", type=cli._nonnegative(""), default=0.3, metavar="MU",
+                   help="Coulomb friction coefficient, dimensionless (default 0.3)")
     p.add_argument("--json", action="store_true", help="print one JSON object (keys documented in README)")
-    p.add_argument("--out", default=None, metavar="DIR", help="write trajectory.nc, pillars.csv, obstacles.png here")
-    p.add_argument("--animate", default=None, metavar="FILE.gif", help="write a GIF of the (first) run")
+    p.add_argument("--out", default=None, metavar="DIR", help="write trajectory.nc, pillars.csv, obstacles.png here (path; created if missing)")
+    p.add_argument("--animate", default=None, metavar="FILE.gif", help="write a GIF of the (first) run (path)")
     p.add_argument("--force", action="store_true", help="overwrite existing output files")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
 
