@@ -27,7 +27,7 @@ GROUPS = {
     "run": ["--cycles", "--discard", "--steps-per-cycle", "--prediction-grid"],
     "output": ["--out", "--force", "--json", "--quiet"],
 }
-TAKES = {"simulate": list(GROUPS), "sweep": list(GROUPS), "optimize": list(GROUPS),
+TAKES = {"simulate": list(GROUPS), "sweep": list(GROUPS), "optimize": list(GROUPS), "obstacles": list(GROUPS),
          "field": ["medium and body", "output"], "figure": ["output"], "reproduce": ["output"]}
 
 

@@ -36,7 +36,7 @@ def test_no_library_error_names_a_cli_flag():
     files = sorted(SRC.rglob("*.py"))
     assert len(files) > 30
     for path in files:
-        if path.relative_to(SRC).parts[0] == "cli":
+        if path.relative_to(SRC).parts[0] == "cli":  # the CLI package names its own flags
             continue
         for line, text in _input_error_texts(ast.parse(path.read_text())):
             if FLAG.search(text):

@@ -1,5 +1,8 @@
-"""Analyses of simulated runs: energetics (:mod:`swimkit.analysis.energetics`)."""
+"""Analyses of simulated runs: energetics (:mod:`.energetics`), obstacle outcomes and metrics
+(:mod:`.obstacles`)."""
 
 from . import energetics
+from .obstacles import ObstacleConfig, ObstacleResult, ObstacleRun, read_command_csv, run, run_trials, trial_grid
 
-__all__ = ["energetics"]
+__all__ = ["energetics", "ObstacleConfig", "ObstacleResult", "ObstacleRun", "read_command_csv", "run", "run_trials",
+           "trial_grid"]

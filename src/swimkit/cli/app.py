@@ -8,13 +8,13 @@ import sys
 
 from .._version import __version__
 from ..errors import InputError, SwimkitError
-from . import field, figure, optimize, reproduce, simulate, sweep
+from . import field, figure, obstacles, optimize, reproduce, simulate, sweep
 
 EXIT_USAGE = 2
 EXIT_FAILURE = 1
 
 #: The subcommands, in the order ``swimkit --help`` lists them.
-COMMAND_MODULES = {m.NAME: m for m in (simulate, field, sweep, optimize, figure, reproduce)}
+COMMAND_MODULES = {m.NAME: m for m in (simulate, field, sweep, optimize, obstacles, figure, reproduce)}
 
 
 class _Parser(argparse.ArgumentParser):

@@ -12,6 +12,14 @@ extrapolated guess nor from the previous step's velocity is solved by continuati
 speed (granular media), then by ``m`` backward-Euler substeps for ``m`` in ``settings.substeps``
 (each substep with the same rescue), the pose composed over the substeps.
 
+Near a pillar (TERM_PILLARS with a step cap > 0, a capsule within ``NEAR_PILLAR`` plus one step's
+travel of a pillar) the pose update of the step is backward Euler, ``g_{k+1} = g_k exp(h
+xi_{k+1})`` (L-stable: the stiff contact mode decays instead of ringing with period 2 steps as
+under the trapezoidal rule), and a converged step in which a point of the body travels more than
+the cap is redone by ``ceil(travel / cap)`` (at most ``MAX_CAP_SUBSTEPS``) backward-Euler
+substeps. Far from every pillar nothing changes (pillars far away reproduce free swimming
+exactly). The generic driver has neither rule: compare the two with a step cap of 0.
+
 Rigid joints (prescribed shape): the body velocity at every instant, warm-started from the
 previous instant, with the same pose update; at ``t_0`` from rest.
 
@@ -30,12 +38,12 @@ from numba import njit
 
 from .balance import medium_pass, set_geometry, step_pose
 from .bundles import (FAIL_INITIAL, FAIL_STEP, MEDIUM_GRANULAR, MEDIUM_VISCOUS, MODE_COMPLIANT,
-                      MODE_PRESCRIBED, OK, TERM_PARAMS, MediumSpec, StepContext, TermSpec,
+                      MODE_PRESCRIBED, OK, TERM_PARAMS, TERM_PILLARS, MediumSpec, StepContext, TermSpec,
                       Workspace)
 from .geometry import chain_geometry, element_lengths, element_offsets, n_elements, n_segments, segment_starts
 from .linalg import copy1
 from .newton import solve
-from .terms import add_terms
+from .terms import add_terms, pillar_gap
 
 
 @njit(cache=True)
@@ -59,7 +67,8 @@ def workspace(body, guide_drag_ratio):
                      np.zeros(npar), np.zeros(npar), np.zeros(npar), np.zeros(npar),
                      np.zeros((npar, npar)), np.zeros(npar),
                      np.zeros(npar), np.zeros(npar), np.zeros(npar), np.zeros(nj), np.zeros(nj), np.zeros(3),
-                     np.zeros(3), np.zeros(nj), np.zeros(nj), np.zeros(3), np.zeros(3), np.zeros(npar), guide)
+                     np.zeros(3), np.zeros(nj), np.zeros(nj), np.zeros(3), np.zeros(3), np.zeros(npar), guide,
+                     np.zeros((npar, nj)))
 
 
 @njit(cache=True)
@@ -121,6 +130,10 @@ def compliant_row(row, k0, k1, bdf2, h, t, alpha, qs, pose, psi, psi_dot0, scale
     nj = alpha.shape[2]
     npar = 3 + nj
     x, base, target, zero3, gnew = ws.sx, ws.sbase, ws.starget, ws.zero3, ws.gnew
+    with_pillars = False
+    for i in range(terms.kinds.shape[0]):
+        if terms.kinds[i] == TERM_PILLARS:
+            with_pillars = True
     if k0 == 0:
         for j in range(nj):
             base[j] = alpha[row, 0, j]
@@ -145,8 +158,9 @@ def compliant_row(row, k0, k1, bdf2, h, t, alpha, qs, pose, psi, psi_dot0, scale
             dt = 2.0 * h / 3.0
         for j in range(nj):
             target[j] = psi[row, k + 1, j]
-        if k == 0:
-            ctx = StepContext(MODE_COMPLIANT, base, dt, target, row, pose[row, 0], zero3, h, t[1], 1.0)
+        be = with_pillars and k > 0 and near_pillar(terms, body, ws, alpha[row, k], pose[row, k], qs[row, k], h)
+        if k == 0 or be:  # backward-Euler pose (first step; near a pillar: L-stable for the stiff contact)
+            ctx = StepContext(MODE_COMPLIANT, base, dt, target, row, pose[row, k], zero3, h, t[k + 1], 1.0)
         else:
             ctx = StepContext(MODE_COMPLIANT, base, dt, target, row, pose[row, k], qs[row, k, :3], 0.5 * h,
                               t[k + 1], 1.0)
@@ -168,6 +182,10 @@ def compliant_row(row, k0, k1, bdf2, h, t, alpha, qs, pose, psi, psi_dot0, scale
             step_pose(ctx, x, gnew)
             for i in range(3):
                 pose[row, k + 1, i] = gnew[i]
+            if with_pillars and capped_step(row, k, h, t, alpha, qs, pose, psi, scale, body, medium, joints, terms,
+                                            settings, ws, x):
+                filled[row, k + 1] = 0
+                continue
             if ws.mstate[1] == 1.0:  # the medium and the terms were last evaluated at x
                 record_outputs(row, k + 1, ws.phi, ws.tval, ws.mstate[0], terms.kinds.shape[0] > 0, torques,
                                dissipation, filled)
@@ -175,7 +193,7 @@ def compliant_row(row, k0, k1, bdf2, h, t, alpha, qs, pose, psi, psi_dot0, scale
         # 4. a violent event within one step: backward-Euler substeps
         for m in settings.substeps:
             conv, norm = substeps(row, k, m, h, t, alpha, qs, pose, psi, scale, body, medium, joints, terms,
-                                  settings, ws, x)
+                                  settings, ws, x, be)
             if conv:
                 break
         if not conv:
@@ -183,6 +201,66 @@ def compliant_row(row, k0, k1, bdf2, h, t, alpha, qs, pose, psi, psi_dot0, scale
             fail_step[row] = k + 1
             fail_norm[row] = norm
             return
+
+
+#: A step is capped where a capsule comes within this distance (m) plus the step's travel of a pillar.
+NEAR_PILLAR = 0.01
+#: At most this many substeps replace one capped step.
+MAX_CAP_SUBSTEPS = 64
+
+
+@njit(cache=True)
+def max_travel(seg, x, n_links, L, h):
+    """The largest distance (m) a point of the links' axes moves in time ``h`` at velocity ``x``
+    (the segments' ends, where the speed along a straight segment is largest)."""
+    npar = seg.shape[2]
+    best = 0.0
+    for sg in range(n_links):
+        a = 0.0
+        b0 = 0.0
+        b1 = 0.0
+        for p in range(npar):
+            a += seg[0, sg, p] * x[p]
+            b0 += seg[1, sg, p] * x[p]
+            b1 += seg[2, sg, p] * x[p]
+        for u in (0.0, L):
+            b = b0 + u * b1
+            v = math.sqrt(a * a + b * b)
+            if v > best:
+                best = v
+    return best * h
+
+
+@njit(cache=True)
+def near_pillar(terms, body, ws, alpha_k, pose_k, q_k, h):
+    """True where the pillars' near-pillar stepping is on (step cap > 0) and a capsule at state k
+    (shape ``alpha_k``, pose ``pose_k``, velocity ``q_k``) lies within ``NEAR_PILLAR`` plus one
+    step's travel of a pillar (sets the workspace's geometry to ``alpha_k``)."""
+    set_geometry(body, alpha_k, ws)
+    gap, cap = pillar_gap(terms.kinds, terms.params, pose_k, ws.frame, body.n_links, body.link_length,
+                          0.5 * body.diameter)
+    if cap <= 0.0:
+        return False
+    travel = max_travel(ws.seg, q_k, body.n_links, body.link_length, h)
+    return gap < NEAR_PILLAR + travel
+
+
+@njit(cache=True)
+def capped_step(row, k, h, t, alpha, qs, pose, psi, scale, body, medium, joints, terms, settings, ws, x):
+    """Near a pillar, redo step k of ``row`` (already written at k + 1) by backward-Euler substeps
+    so that no point of the body travels more than the pillars' step cap per substep. Returns True
+    where the substeps replaced the step (a failed substep sequence keeps the converged step)."""
+    gap, cap = pillar_gap(terms.kinds, terms.params, pose[row, k + 1], ws.frame, body.n_links, body.link_length,
+                          0.5 * body.diameter)
+    if cap <= 0.0:
+        return False
+    travel = max_travel(ws.seg, qs[row, k + 1], body.n_links, body.link_length, h)
+    if travel <= cap or gap > NEAR_PILLAR + travel:
+        return False
+    m = min(MAX_CAP_SUBSTEPS, int(math.ceil(travel / cap)))
+    conv, norm = substeps(row, k, m, h, t, alpha, qs, pose, psi, scale, body, medium, joints, terms, settings, ws, x,
+                          True)
+    return conv
 
 
 @njit(cache=True)
@@ -203,9 +281,10 @@ def empty_terms():
 
 
 @njit(cache=True)
-def substeps(row, k, m, h, t, alpha, qs, pose, psi, scale, body, medium, joints, terms, settings, ws, x):
+def substeps(row, k, m, h, t, alpha, qs, pose, psi, scale, body, medium, joints, terms, settings, ws, x, be):
     """Step k of ``row`` by ``m`` backward-Euler substeps, the command interpolated linearly, the
-    pose composed over the substeps. Writes step k + 1 on success; returns (converged, norm)."""
+    pose composed over the substeps (trapezoidal, or backward Euler with ``be``: near a pillar).
+    Writes step k + 1 on success; returns (converged, norm)."""
     nj = alpha.shape[2]
     npar = 3 + nj
     base, target, g, gnew, xi_prev, xs = ws.ubase, ws.utarget, ws.ug, ws.gnew, ws.uxi, ws.uxs
@@ -222,8 +301,12 @@ def substeps(row, k, m, h, t, alpha, qs, pose, psi, scale, body, medium, joints,
         w = s / m
         for j in range(nj):
             target[j] = psi[row, k, j] + w * (psi[row, k + 1, j] - psi[row, k, j])
-        ctx = StepContext(MODE_COMPLIANT, base, dt, target, row, g, xi_prev, 0.5 * dt,
-                          t[k] + w * (t[k + 1] - t[k]), 1.0)
+        if be:
+            ctx = StepContext(MODE_COMPLIANT, base, dt, target, row, g, ws.zero3, dt, t[k] + w * (t[k + 1] - t[k]),
+                              1.0)
+        else:
+            ctx = StepContext(MODE_COMPLIANT, base, dt, target, row, g, xi_prev, 0.5 * dt,
+                              t[k] + w * (t[k + 1] - t[k]), 1.0)
         copy1(xs, x)
         conv, norm = solve(ctx, body, medium, joints, terms, settings, ws, x, scale)
         if not conv and medium.kind == MEDIUM_GRANULAR:
@@ -253,6 +336,10 @@ def prescribed_row(row, k0, k1, h, t, alpha, qs, pose, scale, body, medium, join
     shape and shape velocity at every step; solve ``xi`` at steps k0..k1 (k0 == 0: also t_0)."""
     nj = alpha.shape[2]
     x, base, target, gnew = ws.sx, ws.sbase, ws.starget, ws.gnew
+    with_pillars = False
+    for i in range(terms.kinds.shape[0]):
+        if terms.kinds[i] == TERM_PILLARS:
+            with_pillars = True
     start = k0
     if k0 == 0:
         for j in range(nj):
@@ -271,8 +358,11 @@ def prescribed_row(row, k0, k1, h, t, alpha, qs, pose, scale, body, medium, join
         for j in range(nj):
             base[j] = alpha[row, k + 1, j]
             target[j] = qs[row, k + 1, 3 + j]
-        ctx = StepContext(MODE_PRESCRIBED, base, 0.0, target, row, pose[row, k], qs[row, k, :3], 0.5 * h, t[k + 1],
-                          1.0)
+        if with_pillars and near_pillar(terms, body, ws, alpha[row, k], pose[row, k], qs[row, k], h):
+            ctx = StepContext(MODE_PRESCRIBED, base, 0.0, target, row, pose[row, k], ws.zero3, h, t[k + 1], 1.0)
+        else:
+            ctx = StepContext(MODE_PRESCRIBED, base, 0.0, target, row, pose[row, k], qs[row, k, :3], 0.5 * h,
+                              t[k + 1], 1.0)
         set_geometry(body, base, ws)
         for i in range(3):
             x[i] = qs[row, k, i]
@@ -387,6 +477,7 @@ def state_outputs(b0, b1, t, alpha, qs, pose, body, medium, terms, torques, diss
     kind, coef = medium.kind, medium.coefficients
     kinds, params = terms.kinds, terms.params
     zero_jg = np.zeros((npar, 3))
+    zero_ja = np.zeros((npar, nj))
     for sg in range(segv.shape[0]):
         for i in range(3):
             segv[sg, i] = 0.0
@@ -399,7 +490,8 @@ def state_outputs(b0, b1, t, alpha, qs, pose, body, medium, terms, torques, diss
             if kinds.shape[0] > 0:
                 for p in range(npar):
                     tval[p] = 0.0
-                add_terms(kinds, params, pose[b, k], qs[b, k], t[k], tval, tjq, zero_jg)
+                add_terms(kinds, params, pose[b, k], qs[b, k], t[k], tval, tjq, zero_jg, zero_ja, seg, frame, body.n_links,
+                          body.link_length, 0.5 * body.diameter)
                 for p in range(npar):
                     phi[p] += tval[p]
             for j in range(nj):
