@@ -14,7 +14,7 @@ from pathlib import Path
 from typing import Any, Callable
 
 from ..errors import InputError
-from . import circle_table, compliance, energetics_study, field_figure, optimization
+from . import circle_table, claims, compliance, energetics_study, field_figure, optimization
 from ..optimize.emergent import EmergentProblem
 from .swimmer import SwimmerConfig
 
@@ -222,6 +222,10 @@ FIGURES: dict[str, FigureSpec] = {
         "energetics", "energetics: work per body length against G (granular, circular command, rigid optima) and "
         "viscous circles' towing efficiency against amplitude", _energetics_config, energetics_study.run,
         energetics_study.plot, ("fig_energetics.png",), energetics_study.markdown),
+    "claims-map": FigureSpec(
+        "claims-map", "where the paper's qualitative claims hold over the cable and granular parameters it does "
+        "not give (docs/claims.md)", claims.figure_config, claims.run_figure, claims.plot_figure,
+        ("fig_claims_map.png",), claims.markdown, in_reproduce=False),
 }
 
 
