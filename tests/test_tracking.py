@@ -253,5 +253,5 @@ def test_too_few_cycles_and_missing_samples(run7):
     tr = synthetic_trial(run7, row=0)
     with pytest.raises(InputError, match="fewer than the 8 asked for"):
         analyse_trial(tr, TrackingOptions(period=10.0, cycles=8))
-    with pytest.raises(InputError, match="need more than the 7 discarded"):
+    with pytest.raises(InputError, match="only 7 full cycle.s. found .clock., need more than discard = 7"):
         analyse_trial(tr, TrackingOptions(period=10.0, discard=7))

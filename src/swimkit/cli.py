@@ -187,6 +187,56 @@ def _add_compliance_options(p: argparse.ArgumentParser, sweep: bool) -> None:
                             "(deg, 9.5 mm spools) over one cycle to this CSV (path)")
 
 
+def _add_trial_out_options(p: argparse.ArgumentParser) -> None:
+    g = p.add_argument_group("synthetic tracked trial (a dry run of the lab pipeline)")
+    g.add_argument("--trial-out", default=None, metavar="FILE",
+                   help="write the run as a motion-capture trial: markers at the head tip, joints and tail tip "
+                        "(path; .csv or .c3d)")
+    g.add_argument("--trial-format", choices=("motive", "c3d", "csv"), default=None,
+                   help="format of --trial-out (default: c3d for a .c3d file, else motive); Motive files are Y "
+                        "up in mm, C3D and plain CSV Z up")
+    g.add_argument("--noise-mm", type=_nonnegative("mm"), default=0.0, metavar="MM",
+                   help="Gaussian noise on every marker coordinate, mm (default 0)")
+    g.add_argument("--dropouts", type=_int_at_least(0, 100000), default=0, metavar="N",
+                   help="number of occlusions of one marker each, up to 0.08 s long (default 0)")
+    g.add_argument("--seed", type=_int_at_least(0), default=0, metavar="N",
+                   help="random seed of the noise and dropouts (default 0)")
+    g.add_argument("--frame-rate", type=_positive("Hz"), default=120.0, metavar="HZ",
+                   help="camera frame rate, Hz (default 120, the paper's)")
+
+
+def _trial_out(args) -> tuple[Path, str] | None:
+    """Check --trial-out before the run: its directory, format and overwrite."""
+    if args.trial_out is None:
+        for dest, flag, default in (("trial_format", "--trial-format", None), ("noise_mm", "--noise-mm", 0.0),
+                                    ("dropouts", "--dropouts", 0), ("seed", "--seed", 0),
+                                    ("frame_rate", "--frame-rate", 120.0)):
+            if getattr(args, dest) != default:
+                raise InputError(f"{flag} applies only with --trial-out")
+        return None
+    path = Path(args.trial_out)
+    _check_parent(path, "--trial-out")
+    fmt = args.trial_format or ("c3d" if path.suffix.lower() == ".c3d" else "motive")
+    want = ".c3d" if fmt == "c3d" else ".csv"
+    if path.suffix.lower() != want:
+        raise InputError(f"--trial-out for --trial-format {fmt} must end in {want}, got {path.name!r}")
+    _refuse_overwrite([path], args.force)
+    return path, fmt
+
+
+def _write_trial_out(args, trajectory, target) -> dict:
+    from .analysis.synthetic import FORMAT_VERTICAL, synthetic_trial
+    from .io import write_trial
+
+    path, fmt = target
+    trial = synthetic_trial(trajectory, row=0, frame_rate=args.frame_rate, noise_mm=args.noise_mm,
+                            dropouts=args.dropouts, seed=args.seed, vertical=FORMAT_VERTICAL[fmt], file_format=fmt)
+    write_trial(trial, path, fmt, force=True)
+    return {"file": str(path), "format": fmt, "frames": trial.n_frames, "frame_rate_hz": args.frame_rate,
+            "noise_mm": args.noise_mm, "dropouts": args.dropouts, "seed": args.seed,
+            "vertical_axis": FORMAT_VERTICAL[fmt]}
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="swimkit", description="Geometric mechanics and resistive force theory for the "
                      "compliant three-link swimmer (angles in degrees, lengths in m, displacements in "
@@ -228,8 +278,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help="rigid only: how area integrals are computed: pointwise, or from a 31 x 31 field on a "
                         "grid covering the gait; auto = pointwise for viscous, grid for granular")
     _add_compliance_options(p, sweep=False)
+    _add_trial_out_options(p)
     p.add_argument("--json", action="store_true", help="print one JSON object (keys documented in README)")
-    p.add_argument("--force", action="store_true", help="overwrite an existing --commands-out file")
+    p.add_argument("--force", action="store_true", help="overwrite an existing --commands-out or --trial-out file")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
 
     p = sub.add_parser("sweep", help="compliance sweep: displacement per cycle against G (cable scheme)",
@@ -302,6 +353,18 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--list", action="store_true", help="list the figure names and exit")
     p.add_argument("--force", action="store_true", help="overwrite existing output files in DIR")
     p.add_argument("--quick", action="store_true", help=argparse.SUPPRESS)
+
+    from . import cli_analyze, cli_drag
+
+    p = sub.add_parser("analyze", help="tracked trials (Motive CSV, C3D, CSV): shapes and displacement per cycle",
+                       description="Analyse motion-capture trials of the 4-marker robot (head tip, joint 1, "
+                       "joint 2, tail tip): shape angles, body-frame pose, cycles, displacement per cycle in BL, "
+                       "mean and standard deviation over trials.")
+    cli_analyze.add_arguments(p)
+    p = sub.add_parser("drag", help="RFT drag on a static body, or granular coefficients fitted to drag data",
+                       description="Predict the force on a static body dragged through the medium, or fit the "
+                       "granular coefficients C_S, C_F, gamma0 (and C_L) to measured drags (--data).")
+    cli_drag.add_arguments(p)
     return parser
 
 
@@ -437,6 +500,7 @@ def cmd_simulate(args) -> int:
     from .provenance import to_json
 
     _check_applicable(args)
+    trial_target = _trial_out(args)
     if args.compliance == "rigid":
         from .experiments import prescribed
 
@@ -444,10 +508,22 @@ def cmd_simulate(args) -> int:
                                              period_s=args.period, cycles=1 if args.cycles is None else args.cycles,
                                              area_method=args.area_method)
         result = prescribed.run(config)
+        record = result.to_dict()
+        if trial_target is not None:  # the prescribed shape integrated in time, as the trial's motion
+            from .dynamics import simulate
+            from .gaits import CircleGait
+            from .joints import RigidJoints
+
+            body, medium = _swimmer(args).build()
+            traj = simulate(body, medium, RigidJoints(), CircleGait(math.radians(args.amplitude), args.period),
+                            cycles=7 if args.cycles is None else args.cycles, steps_per_cycle=200)
+            record["trial_out"] = _write_trial_out(args, traj, trial_target)
         if args.json:
-            print(to_json(result.to_dict(), stamp=True))
+            print(to_json(record, stamp=True))
         else:
             print(prescribed.format_summary(result))
+            if trial_target is not None:
+                print(f"  wrote the run as a tracked trial ({trial_target[1]}) to {trial_target[0]}")
         return 0
 
     from .experiments import compliance
@@ -468,12 +544,16 @@ def cmd_simulate(args) -> int:
         joints = result.trajectory.joints.row(0)  # the cable joints the simulation ran with
         robot_commands(joints, config.command(), samples_per_cycle=config.steps_per_cycle).to_csv(str(commands_out))
         record["commands_out"] = str(commands_out)
+    if trial_target is not None:
+        record["trial_out"] = _write_trial_out(args, result.trajectory, trial_target)
     if args.json:
         print(to_json(record, stamp=True))
     else:
         print(compliance.format_summary(result))
         if commands_out is not None:
             print(f"  wrote robot commands (cable lengths, spool angles) to {commands_out}")
+        if trial_target is not None:
+            print(f"  wrote the run as a tracked trial ({trial_target[1]}) to {trial_target[0]}")
     return 0
 
 
@@ -605,8 +685,20 @@ def cmd_optimize(args) -> int:
     return 0
 
 
+def cmd_analyze(args) -> int:
+    from . import cli_analyze
+
+    return cli_analyze.run(args)
+
+
+def cmd_drag(args) -> int:
+    from . import cli_drag
+
+    return cli_drag.run(args)
+
+
 COMMANDS = {"field": cmd_field, "simulate": cmd_simulate, "sweep": cmd_sweep, "reproduce": cmd_reproduce,
-            "figure": cmd_figure, "optimize": cmd_optimize}
+            "figure": cmd_figure, "optimize": cmd_optimize, "analyze": cmd_analyze, "drag": cmd_drag}
 #: Commands that may draw figures; :func:`main` selects matplotlib's Agg backend for them (the
 #: library's plotting never selects a backend).
 FIGURE_COMMANDS = ("field", "sweep", "reproduce", "figure")
@@ -638,6 +730,8 @@ PARAMETER_FLAGS = {
     "k_cable": "--k-cable", "slack_ratio": "--slack-ratio", "joint_limit_deg": "--joint-limit",
     "steps_per_cycle": "--steps-per-cycle", "discard": "--discard", "grid_points": "--grid",
     "area_method": "--area-method", "amplitude": "--amplitude", "period": "--period", "cycles": "--cycles",
+    "markers": "--markers", "vertical_axis": "--vertical-axis", "max_gap": "--max-gap", "start": "--start",
+    "noise_mm": "--noise-mm", "dropouts": "--dropouts", "frame_rate": "--frame-rate",
 }
 
 

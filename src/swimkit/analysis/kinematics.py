@@ -238,7 +238,7 @@ def check_labels(xy: np.ndarray, t: np.ndarray, reference: float, markers, sourc
                    if abs(ln[i] / reference - 1) > tol]
             raise InputError(f"{source}: markers {', '.join(markers)} at t = {t[k]:.3f} s: link lengths "
                              f"{'; '.join(bad)} outside +-{100 * tol:.0f}% of {1000 * reference:.1f} mm "
-                             f"(label swap or wrong marker); {reason}", "markers")
+                             f"(label swap or wrong marker); {reason}")
         order = _PERMS[passing[rank[0]]]
         out[k] = xy[k][order]
         last = out[k]

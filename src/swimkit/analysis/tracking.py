@@ -250,7 +250,8 @@ def _phase_boundaries(t: np.ndarray, alpha: np.ndarray, start: float | None, cyc
     turn = phi - phi[0]
     sense = 1.0 if turn[-1] >= 0 else -1.0
     turn = sense * turn
-    full = int(np.floor(turn[-1] / (2 * np.pi)))
+    half_step = 0.5 * turn[-1] / (turn.size - 1)  # a cycle may end up to half a sample after the last one
+    full = int(np.floor((turn[-1] + half_step) / (2 * np.pi)))
     if cycles is not None:
         if full < cycles:
             raise InputError(f"{source}: cycles: the shape loop turns {full} full times, fewer than the {cycles} "
@@ -258,6 +259,9 @@ def _phase_boundaries(t: np.ndarray, alpha: np.ndarray, start: float | None, cyc
         full = cycles
     bounds = [tt[0]]
     for k in range(1, full + 1):
+        if turn[-1] < 2 * np.pi * k:
+            bounds.append(tt[-1])
+            break
         i = int(np.argmax(turn >= 2 * np.pi * k))
         f = (2 * np.pi * k - turn[i - 1]) / (turn[i] - turn[i - 1])
         bounds.append(tt[i - 1] + f * (tt[i] - tt[i - 1]))
@@ -298,8 +302,8 @@ def analyse_trial(trial: MarkerTrial, options: TrackingOptions = TrackingOptions
         segmentation = "loop phase"
     nc = bounds.size - 1
     if nc <= options.discard:
-        raise InputError(f"{src}: cycles: {nc} full cycle(s) found ({segmentation}), need more than the "
-                         f"{options.discard} discarded", "cycles")
+        raise InputError(f"{src}: only {nc} full cycle(s) found ({segmentation}), need more than "
+                         f"discard = {options.discard}", "discard")
     finite = np.all(np.isfinite(filled), axis=1)
     occluded = ~np.all(np.isfinite(xy), axis=-1)
     long_run = max(1, int(np.floor(options.max_gap * trial.frame_rate + 1e-9)))

@@ -136,11 +136,11 @@ def select_markers(labels: Sequence[str], wanted: Sequence[str], source: str) ->
             continue
         present = sorted({str(s).strip() for s in labels})
         if not exact and not suffix:
-            raise InputError(f"{source}: marker {name!r} ({role}) not found; markers in the file: "
-                             f"{', '.join(present) if present else 'none'}", "markers")
+            raise InputError(f"{source}: marker {name!r} ({role}) not found; labels in the file: "
+                             f"{', '.join(present) if present else 'none'}")
         hits = sorted({str(labels[i]).strip() for i in (exact or suffix)})
         raise InputError(f"{source}: marker {name!r} ({role}) is ambiguous, it matches {', '.join(hits)}; "
-                         "give the full Asset:marker name", "markers")
+                         "give the full Asset:marker name")
     if len(set(out)) != 4:
-        raise InputError(f"{source}: the markers {list(wanted)} do not name 4 different labels", "markers")
+        raise InputError(f"{source}: the names {list(wanted)} do not pick 4 different labels")
     return out

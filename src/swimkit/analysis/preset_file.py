@@ -1,0 +1,125 @@
+"""Preset files: fitted model parameters as TOML (written by ``swimkit drag`` and ``calibrate``).
+
+Layout (SI units; angles in degrees where the key says so)::
+
+    swimkit_preset = 1
+    note = "..."
+
+    [medium]            # a granular medium (all keys optional except kind)
+    kind = "granular"
+    C_S = 100.0         # N/m
+    C_F = 30.0          # N/m
+    gamma0_deg = 20.0
+    C_L = 0.0           # N/m
+    v0 = 0.0001         # m/s
+
+    [joints]            # option values of simulate/optimize, by their flag names with _
+    k_skin = 0.065      # N m/rad
+    k_cable = 65.0      # N m/rad
+    slack_ratio = 1.5
+
+    [fit]               # how the values were obtained (informational)
+
+:func:`read_preset` returns the medium and the joint options; it refuses unknown keys.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+from ..errors import InputError
+from ..media.granular import GranularMedium
+
+MEDIUM_KEYS = ("C_S", "C_F", "gamma0_deg", "C_L", "v0", "depth", "name")
+JOINT_KEYS = ("k_skin", "k_cable", "slack_ratio", "stiffness", "joint_limit_deg")
+
+
+def _toml_value(v) -> str:
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, (int, float)):
+        v = float(v)
+        if not math.isfinite(v):
+            raise InputError(f"preset values must be finite, got {v!r}")
+        return repr(v)
+    if isinstance(v, (list, tuple)):
+        return "[" + ", ".join(_toml_value(x) for x in v) + "]"
+    if v is None:
+        raise InputError("preset values cannot be None")
+    s = str(v).replace("\\", "\\\\").replace('"', '\\"')
+    return f'"{s}"'
+
+
+def _table(name: str, items: dict) -> list[str]:
+    lines = [f"[{name}]"]
+    for k, v in items.items():
+        if v is None:
+            continue
+        if isinstance(v, dict):
+            continue
+        lines.append(f"{k} = {_toml_value(v)}")
+    subs = [(k, v) for k, v in items.items() if isinstance(v, dict)]
+    for k, v in subs:
+        lines += [""] + _table(f"{name}.{k}", v)
+    return lines
+
+
+def write_preset(path, medium: GranularMedium | None = None, joints: dict | None = None, note: str = "",
+                 fit: dict | None = None, force: bool = False) -> None:
+    """Write a preset TOML (see the module docstring); an existing file needs ``force``."""
+    path = Path(path)
+    if path.exists() and not force:
+        raise InputError(f"{path} exists; use --force to overwrite", "force")
+    lines = ["# swimkit preset: fitted model parameters (SI units)", "swimkit_preset = 1",
+             f"note = {_toml_value(note)}", ""]
+    if medium is not None:
+        lines += _table("medium", {"kind": "granular", "C_S": medium.C_S, "C_F": medium.C_F,
+                                   "gamma0_deg": math.degrees(medium.gamma0), "C_L": medium.C_L, "v0": medium.v0,
+                                   "depth": medium.depth, "name": medium.name}) + [""]
+    if joints:
+        unknown = set(joints) - set(JOINT_KEYS)
+        if unknown:
+            raise InputError(f"unknown joint preset key(s) {sorted(unknown)}; allowed {JOINT_KEYS}")
+        lines += _table("joints", joints) + [""]
+    if fit:
+        lines += _table("fit", {k: v for k, v in fit.items()}) + [""]
+    tmp = path.with_name(path.name + ".part")
+    tmp.write_text("\n".join(lines))
+    tmp.replace(path)
+
+
+def read_preset(path, base: GranularMedium | None = None) -> tuple[GranularMedium | None, dict]:
+    """The granular medium (``base``'s values where the file is silent) and the joint options."""
+    import tomllib
+
+    path = Path(path)
+    try:
+        data = tomllib.loads(path.read_text())
+    except OSError as exc:
+        raise InputError(f"{path}: cannot read ({exc.strerror})") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise InputError(f"{path}: not valid TOML ({exc})") from None
+    if data.get("swimkit_preset") != 1:
+        raise InputError(f"{path}: not a swimkit preset (no 'swimkit_preset = 1')")
+    medium = None
+    if "medium" in data:
+        m = dict(data["medium"])
+        if m.pop("kind", "granular") != "granular":
+            raise InputError(f"{path}: [medium] kind must be 'granular'")
+        unknown = set(m) - set(MEDIUM_KEYS)
+        if unknown:
+            raise InputError(f"{path}: unknown [medium] key(s) {sorted(unknown)}; allowed {MEDIUM_KEYS}")
+        from dataclasses import replace
+
+        from ..media.presets import plastic_spheres_6mm
+
+        start = plastic_spheres_6mm() if base is None else base
+        if "gamma0_deg" in m:
+            m["gamma0"] = math.radians(m.pop("gamma0_deg"))
+        medium = replace(start, source=f"preset {path.name}", **m)
+    joints = dict(data.get("joints", {}))
+    unknown = set(joints) - set(JOINT_KEYS)
+    if unknown:
+        raise InputError(f"{path}: unknown [joints] key(s) {sorted(unknown)}; allowed {JOINT_KEYS}")
+    return medium, joints
