@@ -255,3 +255,29 @@ def test_too_few_cycles_and_missing_samples(run7):
         analyse_trial(tr, TrackingOptions(period=10.0, cycles=8))
     with pytest.raises(InputError, match="only 7 full cycle.s. found .clock., need more than discard = 7"):
         analyse_trial(tr, TrackingOptions(period=10.0, discard=7))
+
+
+def test_boundary_pose_fit_is_exact_for_quadratics_and_averages_noise():
+    from swimkit.analysis.tracking import boundary_poses
+
+    t = np.arange(0, 4, 1 / 120)
+    pose = np.stack([0.01 + 0.02 * t - 0.003 * t ** 2, -0.5 * t ** 2, 0.1 * t], axis=1)
+    tb = np.array([0.0, 1.0, 2.5, 4 - 1 / 120])
+    exact = np.stack([0.01 + 0.02 * tb - 0.003 * tb ** 2, -0.5 * tb ** 2, 0.1 * tb], axis=1)
+    np.testing.assert_allclose(boundary_poses(t, pose, tb, 0.25), exact, atol=1e-12)
+    rng = np.random.default_rng(0)
+    noisy = pose + 1e-3 * rng.standard_normal(pose.shape)
+    err_fit = boundary_poses(t, noisy, tb[1:3], 0.25) - exact[1:3]
+    err_one = boundary_poses(t, noisy, tb[1:3], 0.0) - exact[1:3]
+    assert np.sqrt(np.mean(err_fit ** 2)) < 0.5e-3 and np.sqrt(np.mean(err_one ** 2)) > 0.5e-3
+
+
+def test_measured_loops_figure(run7, tmp_path):
+    from swimkit.plotting.tracking import plot_measured_loops, save_measured_loops
+
+    res = analyse([synthetic_trial(run7, row=1, noise_mm=0.3, seed=s) for s in range(2)], TrackingOptions(period=10.0))
+    artists = plot_measured_loops(res, simulated=run7, row=1)
+    grey = [a for a in artists if a.get_label() != "command psi" and a.get_color() == "0.55"]
+    assert len(grey) == 10  # 2 trials x 5 kept cycles
+    assert artists[-1].get_label() == "simulated emergent alpha"
+    assert save_measured_loops(res, tmp_path / "shape.png", simulated=run7, row=1).stat().st_size > 10000

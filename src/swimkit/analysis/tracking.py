@@ -34,6 +34,8 @@ from .kinematics import (LINK_TOLERANCE, MAX_GAP_S, Gap, LabelFix, PlaneInfo, bo
 #: Value of the ``swimkit_format`` attribute of a tracking result file.
 FILE_FORMAT = "swimkit.Tracking/1"
 SERIES = ("alpha1", "alpha2", "x", "y", "theta")
+#: Default half-width of the boundary pose fit, as a fraction of the cycle duration.
+BOUNDARY_WINDOW_FRACTION = 0.025
 
 
 @dataclass(frozen=True)
@@ -62,6 +64,12 @@ class TrackingOptions:
         Allowed relative deviation of a link length (label check).
     phase_samples : int
         Samples per cycle of the stored shapes.
+    boundary_window : float or None
+        Half-width of the local quadratic fit of the pose at each cycle boundary, s (0: linear
+        interpolation between the two nearest samples); None: 2.5 % of the mean cycle duration
+        (0.25 s for the paper's 10 s period), which cuts the error of 0.3 mm marker noise on the
+        displacement per cycle about fourfold while its bias stays below 0.02 % (measured on
+        synthetic trials, ``docs/experiments.md``).
     """
 
     period: float | None = None
@@ -74,6 +82,7 @@ class TrackingOptions:
     max_gap: float = MAX_GAP_S
     link_tolerance: float = LINK_TOLERANCE
     phase_samples: int = 100
+    boundary_window: float | None = None
 
     def __post_init__(self) -> None:
         if self.period is not None:
@@ -88,12 +97,15 @@ class TrackingOptions:
         check_positive("max_gap", self.max_gap, "s")
         check_positive("link_tolerance", self.link_tolerance)
         check_int("phase_samples", self.phase_samples, 8, 100000)
+        if self.boundary_window is not None and not 0 <= self.boundary_window < 1e3:
+            raise InputError(f"boundary_window must be in [0, 1000) s, got {self.boundary_window!r}",
+                             "boundary_window")
 
     def describe(self) -> dict:
         return {"period_s": self.period, "start_s": self.start, "cycles": self.cycles, "discard": self.discard,
                 "frame": self.frame, "link_length_m": self.link_length, "vertical_axis": self.vertical_axis,
                 "max_gap_s": self.max_gap, "link_tolerance": self.link_tolerance,
-                "phase_samples": self.phase_samples}
+                "phase_samples": self.phase_samples, "boundary_window_s": self.boundary_window}
 
 
 @dataclass(frozen=True)
@@ -224,6 +236,27 @@ def _num(x) -> float | None:
     return x if np.isfinite(x) else None
 
 
+def boundary_poses(t: np.ndarray, pose: np.ndarray, times: np.ndarray, window: float) -> np.ndarray:
+    """Pose (m, 3) at ``times`` by a local quadratic least-squares fit of each component over the
+    samples within ``+-window`` s (marker noise averages out over them; a pose that varies on the
+    gait's time scale is reproduced to O(window^3)); linear interpolation where fewer than 5
+    finite samples lie in the window or ``window`` is 0. NaN if the pose is missing there."""
+    out = np.stack([np.interp(times, t, pose[:, c]) for c in range(3)], axis=-1)
+    if window <= 0:
+        return out
+    for m, tb in enumerate(times):
+        i0, i1 = np.searchsorted(t, [tb - window, tb + window + 1e-12])
+        seg = pose[i0:i1]
+        ok = np.all(np.isfinite(seg), axis=1)
+        if np.count_nonzero(ok) < 5:
+            continue
+        dt = t[i0:i1][ok] - tb
+        V = np.stack([np.ones_like(dt), dt, dt * dt], axis=1)
+        coef, *_ = np.linalg.lstsq(V, seg[ok], rcond=None)
+        out[m] = coef[0]
+    return out
+
+
 def _clock_boundaries(t: np.ndarray, period: float, start: float, cycles: int | None, source: str) -> np.ndarray:
     if not t[0] - 1e-9 <= start < t[-1]:
         raise InputError(f"{source}: start {start:g} s is outside the recording [{t[0]:g}, {t[-1]:g}] s", "start")
@@ -309,7 +342,9 @@ def analyse_trial(trial: MarkerTrial, options: TrackingOptions = TrackingOptions
     long_run = max(1, int(np.floor(options.max_gap * trial.frame_rate + 1e-9)))
     occlusions = [(m, a, b - 1) for m in range(4) for a, b in _runs(occluded[:, m])
                   if b - a > long_run or a == 0 or b == t.size]
-    g_b = np.stack([np.interp(bounds, t, pose[:, c]) for c in range(3)], axis=-1)
+    window = (BOUNDARY_WINDOW_FRACTION * float(np.mean(np.diff(bounds))) if options.boundary_window is None
+              else options.boundary_window)
+    g_b = boundary_poses(t, pose, bounds, window)
     valid = np.ones(nc, bool)
     reasons = {}
     motion = np.full((nc, 3), np.nan)
