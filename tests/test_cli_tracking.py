@@ -108,3 +108,26 @@ def test_drag_prediction_and_fit(tmp_path, capsys):
     assert fitted.C_S == pytest.approx(70.0, rel=1e-5) and joints == {}
     assert_one_line_error(capsys, main(["drag", "--data", str(tmp_path / "drag.csv"), "--out", str(preset)]),
                           "exists")
+
+
+def test_calibrate_then_simulate_with_preset(trials, tmp_path, capsys):
+    """The trials were simulated with slack ratio 1.5: calibrate from 1.7 finds it, writes a preset
+    that simulate --preset runs with."""
+    _, files = trials
+    preset = tmp_path / "robot.toml"
+    capsys.readouterr()
+    assert main(["calibrate", *map(str, files.values()), "--fit", "slack_ratio", "--G", "0.5", "--slack-ratio", "1.7",
+                 "--elements", "4", "--steps-per-cycle", "60", "--out", str(preset), "--json"]) == 0
+    rec = json.loads(capsys.readouterr().out)
+    assert {"fitted", "confidence_interval", "residual_shape_rms_deg", "residual_displacement_bl"} <= set(rec)
+    lo, hi = rec["confidence_interval"]["slack_ratio"]
+    assert lo < 1.5 < hi and hi - lo < 0.05
+    assert rec["residual_shape_rms_deg"] < 0.5 and len(rec["residual_displacement_bl"]) == 3
+    assert main([*SIM, "--preset", str(preset)]) == 0
+    sim = json.loads(capsys.readouterr().out)
+    assert sim["preset"]["joints"]["slack_ratio"] == pytest.approx(rec["fitted"]["slack_ratio"])
+    assert sim["parameters"]["joints"]["slack_ratio"] == pytest.approx(rec["fitted"]["slack_ratio"])
+    assert main([*SIM, "--preset", str(preset), "--slack-ratio", "2.0"]) == 0  # the command line wins
+    assert json.loads(capsys.readouterr().out)["parameters"]["joints"]["slack_ratio"] == 2.0
+    assert_one_line_error(capsys, main(["calibrate", str(files["csv"]), "--fit", "slack_ratio", "--G", "0.5,1"]),
+                          "--G: give one value or one per trial (1)")

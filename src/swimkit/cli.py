@@ -187,6 +187,12 @@ def _add_compliance_options(p: argparse.ArgumentParser, sweep: bool) -> None:
                             "(deg, 9.5 mm spools) over one cycle to this CSV (path)")
 
 
+def _add_preset_option(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--preset", default=None, metavar="FILE.toml",
+                   help="a fitted model from swimkit calibrate or drag (path): its granular coefficients (with "
+                        "--medium granular) and joint stiffnesses, slack ratio and joint limit, unless given here")
+
+
 def _add_trial_out_options(p: argparse.ArgumentParser) -> None:
     g = p.add_argument_group("synthetic tracked trial (a dry run of the lab pipeline)")
     g.add_argument("--trial-out", default=None, metavar="FILE",
@@ -196,13 +202,13 @@ def _add_trial_out_options(p: argparse.ArgumentParser) -> None:
                    help="format of --trial-out (default: c3d for a .c3d file, else motive); Motive files are Y "
                         "up in mm, C3D and plain CSV Z up")
     g.add_argument("--noise-mm", type=_nonnegative("mm"), default=0.0, metavar="MM",
-                   help="Gaussian noise on every marker coordinate, mm (default 0)")
+                   help="Gaussian noise on every marker coordinate in mm (default 0)")
     g.add_argument("--dropouts", type=_int_at_least(0, 100000), default=0, metavar="N",
-                   help="number of occlusions of one marker each, up to 0.08 s long (default 0)")
+                   help="number of occlusions of one marker each, up to 0.08 s long, a count (default 0)")
     g.add_argument("--seed", type=_int_at_least(0), default=0, metavar="N",
-                   help="random seed of the noise and dropouts (default 0)")
+                   help="random seed of the noise and dropouts, a count (default 0)")
     g.add_argument("--frame-rate", type=_positive("Hz"), default=120.0, metavar="HZ",
-                   help="camera frame rate, Hz (default 120, the paper's)")
+                   help="camera frame rate in frames per s, Hz (default 120, the paper's)")
 
 
 def _trial_out(args) -> tuple[Path, str] | None:
@@ -279,6 +285,7 @@ def build_parser() -> argparse.ArgumentParser:
                         "grid covering the gait; auto = pointwise for viscous, grid for granular")
     _add_compliance_options(p, sweep=False)
     _add_trial_out_options(p)
+    _add_preset_option(p)
     p.add_argument("--json", action="store_true", help="print one JSON object (keys documented in README)")
     p.add_argument("--force", action="store_true", help="overwrite an existing --commands-out or --trial-out file")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
@@ -334,6 +341,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="skip the exact-displacement refinement of the height-function optimum")
     g.add_argument("--end-to-end", action="store_true",
                    help="also optimise the command directly on the simulated displacement, for comparison")
+    _add_preset_option(p)
     p.add_argument("--json", action="store_true", help="print one JSON object (keys documented in README)")
     p.add_argument("--out", default=None, metavar="DIR", help="write command.csv (and cable_commands.csv) here (path)")
     p.add_argument("--force", action="store_true", help="overwrite existing output files in DIR")
@@ -365,6 +373,13 @@ def build_parser() -> argparse.ArgumentParser:
                        description="Predict the force on a static body dragged through the medium, or fit the "
                        "granular coefficients C_S, C_F, gamma0 (and C_L) to measured drags (--data).")
     cli_drag.add_arguments(p)
+    p = sub.add_parser("calibrate", help="fit model parameters to tracked trials; write a preset",
+                       description="Fit chosen model parameters (k_skin, k_cable, slack_ratio, stiffness, "
+                       "friction_ratio, gamma0) to tracked trials by least squares on the emergent shapes and the "
+                       "displacements per cycle, with confidence intervals; write the fitted model as a preset TOML.")
+    from . import cli_calibrate
+
+    cli_calibrate.add_arguments(p)
     return parser
 
 
@@ -384,7 +399,41 @@ def _swimmer(args):
 
     return SwimmerConfig(medium=args.medium, drag_ratio=args.drag_ratio, drag_coefficient=args.drag_coefficient,
                          head=args.head, frame=args.frame, link_length=args.link_length,
-                         elements_per_link=args.elements)
+                         elements_per_link=args.elements, granular=getattr(args, "granular_overrides", ()))
+
+
+#: Preset [joints] keys -> (args attribute, converter).
+_PRESET_JOINTS = {"k_skin": "k_skin", "k_cable": "k_cable", "slack_ratio": "slack_ratio",
+                  "stiffness": "stiffness", "joint_limit_deg": "joint_limit"}
+
+
+def _apply_preset(args) -> dict | None:
+    """``--preset FILE.toml``: the file's granular medium and joint options, where the command line
+    does not give them. Returns what was applied (for the JSON output), None without a preset."""
+    if getattr(args, "preset", None) is None:
+        return None
+    from .analysis.preset_file import read_preset
+    from .media.presets import plastic_spheres_6mm
+
+    medium, joints = read_preset(args.preset)
+    given = getattr(args, "given_flags", set())
+    applied: dict = {"file": str(args.preset), "medium": None, "joints": {}}
+    if medium is not None:
+        if args.medium != "granular":
+            raise InputError(f"--preset {args.preset} holds a granular medium: add --medium granular")
+        base = plastic_spheres_6mm()
+        args.granular_overrides = tuple((n, float(getattr(medium, n))) for n in ("C_S", "C_F", "gamma0", "C_L", "v0")
+                                        if float(getattr(medium, n)) != float(getattr(base, n)))
+        applied["medium"] = medium.describe()
+    cable_keys = ("k_skin", "k_cable", "slack_ratio", "joint_limit_deg")
+    for key, dest in _PRESET_JOINTS.items():
+        if key not in joints or not hasattr(args, dest) or "--" + dest.replace("_", "-") in given:
+            continue
+        if (key in cable_keys and args.compliance != "cable") or (key == "stiffness" and args.compliance != "spring"):
+            continue
+        setattr(args, dest, float(joints[key]))
+        applied["joints"][key] = float(joints[key])
+    return applied
 
 
 def _check_parent(path: Path, option: str) -> None:
@@ -499,6 +548,7 @@ def _run_compliant(args, config, desc: str):
 def cmd_simulate(args) -> int:
     from .provenance import to_json
 
+    preset_applied = _apply_preset(args)
     _check_applicable(args)
     trial_target = _trial_out(args)
     if args.compliance == "rigid":
@@ -509,6 +559,8 @@ def cmd_simulate(args) -> int:
                                              area_method=args.area_method)
         result = prescribed.run(config)
         record = result.to_dict()
+        if preset_applied is not None:
+            record["preset"] = preset_applied
         if trial_target is not None:  # the prescribed shape integrated in time, as the trial's motion
             from .dynamics import simulate
             from .gaits import CircleGait
@@ -544,6 +596,8 @@ def cmd_simulate(args) -> int:
         joints = result.trajectory.joints.row(0)  # the cable joints the simulation ran with
         robot_commands(joints, config.command(), samples_per_cycle=config.steps_per_cycle).to_csv(str(commands_out))
         record["commands_out"] = str(commands_out)
+    if preset_applied is not None:
+        record["preset"] = preset_applied
     if trial_target is not None:
         record["trial_out"] = _write_trial_out(args, result.trajectory, trial_target)
     if args.json:
@@ -656,6 +710,7 @@ def cmd_optimize(args) -> int:
     from .optimize.emergent import EmergentProblem
     from .provenance import to_json
 
+    preset_applied = _apply_preset(args)
     out = Path(args.out) if args.out else None
     if out is not None:
         if not out.is_dir():
@@ -677,6 +732,8 @@ def cmd_optimize(args) -> int:
     if args.json:
         d = result.to_dict()
         d["files"] = [str(p) for p in written]
+        if preset_applied is not None:
+            d["preset"] = preset_applied
         print(to_json(d, stamp=True))
     else:
         print(optimize_run.format_summary(result))
@@ -697,8 +754,15 @@ def cmd_drag(args) -> int:
     return cli_drag.run(args)
 
 
+def cmd_calibrate(args) -> int:
+    from . import cli_calibrate
+
+    return cli_calibrate.run(args)
+
+
 COMMANDS = {"field": cmd_field, "simulate": cmd_simulate, "sweep": cmd_sweep, "reproduce": cmd_reproduce,
-            "figure": cmd_figure, "optimize": cmd_optimize, "analyze": cmd_analyze, "drag": cmd_drag}
+            "figure": cmd_figure, "optimize": cmd_optimize, "analyze": cmd_analyze, "drag": cmd_drag,
+            "calibrate": cmd_calibrate}
 #: Commands that may draw figures; :func:`main` selects matplotlib's Agg backend for them (the
 #: library's plotting never selects a backend).
 FIGURE_COMMANDS = ("field", "sweep", "reproduce", "figure")
@@ -731,7 +795,7 @@ PARAMETER_FLAGS = {
     "steps_per_cycle": "--steps-per-cycle", "discard": "--discard", "grid_points": "--grid",
     "area_method": "--area-method", "amplitude": "--amplitude", "period": "--period", "cycles": "--cycles",
     "markers": "--markers", "vertical_axis": "--vertical-axis", "max_gap": "--max-gap", "start": "--start",
-    "noise_mm": "--noise-mm", "dropouts": "--dropouts", "frame_rate": "--frame-rate",
+    "noise_mm": "--noise-mm", "dropouts": "--dropouts", "frame_rate": "--frame-rate", "fit": "--fit",
 }
 
 
@@ -750,7 +814,9 @@ def flag_message(exc: InputError) -> str:
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``swimkit`` command; returns the exit code."""
     parser = build_parser()
-    args = parser.parse_args(_join_negative_values(sys.argv[1:] if argv is None else list(argv)))
+    tokens = _join_negative_values(sys.argv[1:] if argv is None else list(argv))
+    args = parser.parse_args(tokens)
+    args.given_flags = {t.split("=", 1)[0] for t in tokens if t.startswith("--")}
     if args.command in FIGURE_COMMANDS:  # figures go to files: the non-interactive backend, set here only
         import matplotlib
         matplotlib.use("Agg")

@@ -58,48 +58,52 @@ def G_list(text: str) -> tuple[float, ...]:
 G_list.__name__ = "G list"
 
 
-def add_trial_options(p: argparse.ArgumentParser) -> None:
-    """The options that say how to read and cut trials (shared with ``calibrate``)."""
+def add_trial_options(p: argparse.ArgumentParser, model_options: bool = True) -> None:
+    """The options that say how to read and cut trials (shared with ``calibrate``, which takes
+    the period, cycles, discard, frame and link length from its model options:
+    ``model_options=False``)."""
     g = p.add_argument_group("trials")
     g.add_argument("trials", nargs="+", metavar="TRIAL", help="tracked trial files (Motive CSV, C3D or plain CSV)")
     g.add_argument("--format", choices=("auto", "motive", "c3d", "csv"), default="auto", dest="file_format",
                    help="file format (default auto: .c3d is C3D, a CSV with a Motive header is Motive, else plain)")
     g.add_argument("--markers", default=None, metavar="HEAD,J1,J2,TAIL",
                    help="labels of the head-tip, joint-1, joint-2 and tail-tip markers, Asset:marker or the "
-                        "marker part (default head,j1,j2,tail)")
-    g.add_argument("--period", type=_positive, default=None, metavar="S",
-                   help="command period in s: cycles from the command clock (default: from the phase of "
-                        "the shape loop)")
-    g.add_argument("--start", type=_nonnegative, default=None, metavar="S",
-                   help="time in the file at which the first command cycle starts, s (default: the first sample)")
-    g.add_argument("--cycles", type=_count(1), default=None, metavar="N",
-                   help="cycles the trial ran; the first N full cycles are analysed (default: all full cycles)")
-    g.add_argument("--discard", type=_count(0), default=2, metavar="N",
-                   help="initial cycles dropped as transient (default 2, the paper's: last 5 of 7 kept)")
-    g.add_argument("--frame", choices=("average", "middle"), default="average",
-                   help="body frame of the pose, the simulator's (default average)")
-    g.add_argument("--link-length", type=_positive, default=None, metavar="M",
-                   help="link length in m (default: the median marker spacing; BL = 3 x this)")
+                        "marker part, dimensionless names (default head,j1,j2,tail)")
     g.add_argument("--vertical-axis", choices=("x", "y", "z"), default=None,
                    help="the lab's vertical axis (default: the swimming plane is fitted by SVD and oriented "
                         "by the file's up axis: Y for Motive)")
     g.add_argument("--max-gap", type=_positive, default=0.1, metavar="S",
                    help="longest occlusion filled (PCHIP on angles and pose), s (default 0.1); a cycle with "
                         "a longer gap is invalid")
+    g.add_argument("--start", type=_nonnegative, default=None, metavar="S",
+                   help="time in the file at which the first command cycle starts, s (default: the first sample)")
+    if not model_options:
+        return
+    g.add_argument("--period", type=_positive, default=None, metavar="S",
+                   help="command period in s: cycles from the command clock (default: from the phase of "
+                        "the shape loop)")
+    g.add_argument("--cycles", type=_count(1), default=None, metavar="N",
+                   help="cycles the trial ran, a count; the first N full cycles are analysed (default: all full cycles)")
+    g.add_argument("--discard", type=_count(0), default=2, metavar="N",
+                   help="initial cycles dropped as transient, a count (default 2, the paper's: last 5 of 7 kept)")
+    g.add_argument("--frame", choices=("average", "middle"), default="average",
+                   help="body frame of the pose, the simulator's (default average)")
+    g.add_argument("--link-length", type=_positive, default=None, metavar="M",
+                   help="link length in m (default: the median marker spacing; BL = 3 x this)")
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     add_trial_options(p)
     p.add_argument("--G", type=G_list, default=None, metavar="G[,G...]",
-                   help="compliance G of the trials: one value, or one per trial (for the figures with "
+                   help="compliance G of the trials, dimensionless: one value, or one per trial (for the figures with "
                         "--model; trials with equal G are grouped)")
     p.add_argument("--model", default=None, metavar="SWEEP.nc",
                    help="a compliance study written by 'swimkit sweep' (its sweep.nc) to draw the measured "
-                        "loops and displacements over (needs --G)")
+                        "loops and displacements over (path; needs --G)")
     p.add_argument("--json", action="store_true", help="print one JSON object (keys documented in README)")
     p.add_argument("--out", default=None, metavar="DIR",
                    help="write tracking.nc, summary.json and shape.png (and velo.png with --model) here "
-                        "(created if missing)")
+                        "(path; created if missing)")
     p.add_argument("--force", action="store_true", help="overwrite existing output files in DIR")
     p.add_argument("--quiet", action="store_true", help="no progress lines")
 

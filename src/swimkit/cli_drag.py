@@ -54,9 +54,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     g.add_argument("--data", default=None, metavar="FILE.csv",
                    help="measured drags to fit the granular coefficients to (columns alpha1_deg, alpha2_deg, "
                         "direction_deg, speed_m_s, drag_x_N, drag_y_N[, torque_Nm]; drag = force of the medium "
-                        "on the body, body-frame axes)")
+                        "on the body, body-frame axes) (path)")
     g.add_argument("--fit-lift", action="store_true", help="with --data: also fit the lift-like term C_L")
-    p.add_argument("--out", default=None, metavar="FILE.toml", help="with --data: write the fitted medium as a preset")
+    p.add_argument("--out", default=None, metavar="FILE.toml", help="with --data: write the fitted medium as a preset (path)")
     p.add_argument("--json", action="store_true", help="print one JSON object (keys documented in README)")
     p.add_argument("--force", action="store_true", help="overwrite an existing --out file")
 

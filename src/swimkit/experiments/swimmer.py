@@ -16,6 +16,8 @@ from ..media.base import Medium
 from ..validation import check_int, check_positive
 
 MEDIA = ("viscous", "granular")
+#: Granular coefficients a config may override (SI; gamma0 in rad).
+GRANULAR_OVERRIDES = ("C_S", "C_F", "gamma0", "C_L", "v0")
 
 
 @dataclass(frozen=True)
@@ -41,6 +43,10 @@ class SwimmerConfig:
         Body diameter (T-head length), m.
     elements_per_link : int
         RFT elements per link.
+    granular : tuple of (str, float)
+        Granular only: coefficients that replace the preset's, as ``(name, value)`` pairs with
+        names ``C_S, C_F, gamma0, C_L, v0`` (SI, gamma0 in rad), e.g. from a calibrated preset
+        file (``--preset``).
     """
 
     medium: str = "viscous"
@@ -51,8 +57,16 @@ class SwimmerConfig:
     link_length: float = 0.10
     diameter: float = 0.075
     elements_per_link: int = 12
+    granular: tuple = ()
 
     def __post_init__(self) -> None:
+        if self.granular:
+            if self.medium != "granular":
+                raise InputError("granular coefficients (a --preset medium) apply only to medium 'granular'",
+                                 "medium")
+            bad = [n for n, _ in self.granular if n not in GRANULAR_OVERRIDES]
+            if bad:
+                raise InputError(f"granular overrides must be among {GRANULAR_OVERRIDES}, got {bad}")
         if self.medium not in MEDIA:
             raise InputError(f"medium must be one of {MEDIA}, got {self.medium!r}", "medium")
         if self.medium != "viscous" and (self.drag_ratio is not None or self.drag_coefficient is not None):
@@ -84,6 +98,10 @@ class SwimmerConfig:
             ratio = m.drag_ratio if self.drag_ratio is None else self.drag_ratio
             coef = m.drag_coefficient if self.drag_coefficient is None else self.drag_coefficient
             m = ViscousMedium(drag_coefficient=coef, drag_ratio=ratio, name=f"viscous (r = {ratio:g})")
+        if self.granular:
+            m = replace(m, **{n: float(v) for n, v in self.granular},
+                        name=f"{m.name} (coefficients from a preset)",
+                        source="coefficients from a preset file: " + ", ".join(f"{n} = {v:g}" for n, v in self.granular))
         return m
 
     def build(self) -> tuple[Body, Medium]:
