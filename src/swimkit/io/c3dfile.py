@@ -51,7 +51,7 @@ def read_c3d(path, markers: Sequence[str] = DEFAULT_MARKERS) -> MarkerTrial:
             screen = reader.get("POINT:Y_SCREEN")
             vertical = screen.string_value.strip().lower().lstrip("+-")[:1] if screen is not None else ""
             frames, points = [], []
-            for i, pts, _ in reader.read_frames():
+            for i, pts, _ in reader.read_frames(copy=False, analog_transform=False, check_nan=False):
                 frames.append(i)
                 points.append(pts[idx])
         except InputError:
