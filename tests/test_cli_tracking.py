@@ -131,3 +131,20 @@ def test_calibrate_then_simulate_with_preset(trials, tmp_path, capsys):
     assert json.loads(capsys.readouterr().out)["parameters"]["joints"]["slack_ratio"] == 2.0
     assert_one_line_error(capsys, main(["calibrate", str(files["csv"]), "--fit", "slack_ratio", "--G", "0.5,1"]),
                           "--G: give one value or one per trial (1)")
+
+
+def test_analyze_with_model_writes_figures(trials, compliance_result, tmp_path, capsys):
+    """Measured loops over a compliance study's (Fig. shape) and the points over its lines (Fig. Velo)."""
+    _, files = trials
+    model = tmp_path / "sweep.nc"
+    compliance_result.to_netcdf(model)
+    out = tmp_path / "compare"
+    args = ["analyze", str(files["motive"]), str(files["c3d"]), str(files["csv"]), "--period", "10",
+            "--G", "0,0,1", "--model", str(model), "--out", str(out), "--json"]
+    capsys.readouterr()
+    assert main(args) == 0
+    rec = json.loads(capsys.readouterr().out)
+    assert {p.name for p in out.iterdir()} == {"tracking.nc", "summary.json", "shape.png", "velo.png"}
+    assert [g["G"] for g in rec["by_G"]] == [0.0, 1.0] and rec["G"] == [0.0, 0.0, 1.0]
+    assert rec["by_G"][1]["displacement_per_cycle_bl"] == pytest.approx(rec["trials"][2]["displacement_per_cycle_bl"])
+    assert_one_line_error(capsys, main(["analyze", str(files["csv"]), "--model", str(model)]), "--model needs --G")

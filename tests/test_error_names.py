@@ -36,7 +36,7 @@ def test_no_library_error_names_a_cli_flag():
     files = sorted(SRC.rglob("*.py"))
     assert len(files) > 30
     for path in files:
-        if path.name == "cli.py":
+        if path.name == "cli.py" or path.name.startswith("cli_"):  # the CLI and its subcommand modules
             continue
         for line, text in _input_error_texts(ast.parse(path.read_text())):
             if FLAG.search(text):

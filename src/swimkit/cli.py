@@ -795,7 +795,7 @@ PARAMETER_FLAGS = {
     "steps_per_cycle": "--steps-per-cycle", "discard": "--discard", "grid_points": "--grid",
     "area_method": "--area-method", "amplitude": "--amplitude", "period": "--period", "cycles": "--cycles",
     "markers": "--markers", "vertical_axis": "--vertical-axis", "max_gap": "--max-gap", "start": "--start",
-    "noise_mm": "--noise-mm", "dropouts": "--dropouts", "frame_rate": "--frame-rate", "fit": "--fit",
+    "noise_mm": "--noise-mm", "dropouts": "--dropouts", "frame_rate": "--frame-rate", "fit": "--fit", "force": "--force",
 }
 
 

@@ -1,5 +1,12 @@
-"""swimkit.analysis: measured data against the model (tracked trials, drag tests, calibration).
+"""swimkit.analysis: measured data against the model.
 
-Import the modules themselves (e.g. :mod:`swimkit.analysis.tracking`); this package file stays
-minimal so that several analyses can live side by side.
+Modules: :mod:`~swimkit.analysis.tracking` (tracked trials: cycles, displacement per cycle,
+spread over trials), :mod:`~swimkit.analysis.kinematics` (markers to shape and pose),
+:mod:`~swimkit.analysis.synthetic` (simulated runs as tracked trials),
+:mod:`~swimkit.analysis.drag` (drag tests), :mod:`~swimkit.analysis.calibration` (model
+parameters fitted to trials), :mod:`~swimkit.analysis.preset_file` (fitted models as TOML).
 """
+
+from . import calibration, drag, kinematics, preset_file, synthetic, tracking
+
+__all__ = ["calibration", "drag", "kinematics", "preset_file", "synthetic", "tracking"]

@@ -200,7 +200,7 @@ def calibrate(trials: Sequence, G: Sequence[float], model: CalibrationModel, fit
         if model.compliance == "spring" and name in CABLE_ONLY:
             raise InputError(f"fit: {name} applies only to the cable scheme", "fit")
         if model.compliance == "cable" and name == "stiffness":
-            raise InputError("fit: stiffness applies only to linear springs (--compliance spring)", "fit")
+            raise InputError("fit: stiffness applies only to linear springs (compliance 'spring')", ("fit", "compliance"))
         if name in GRANULAR_ONLY and not isinstance(model.medium, GranularMedium):
             raise InputError(f"fit: {name} needs a granular medium", "fit")
     if len(set(fit)) != len(fit):

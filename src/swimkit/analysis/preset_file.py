@@ -70,7 +70,7 @@ def write_preset(path, medium: GranularMedium | None = None, joints: dict | None
     """Write a preset TOML (see the module docstring); an existing file needs ``force``."""
     path = Path(path)
     if path.exists() and not force:
-        raise InputError(f"{path} exists; use --force to overwrite", "force")
+        raise InputError(f"{path} exists; set force to overwrite it", "force")
     lines = ["# swimkit preset: fitted model parameters (SI units)", "swimkit_preset = 1",
              f"note = {_toml_value(note)}", ""]
     if medium is not None:

@@ -62,7 +62,7 @@ class SwimmerConfig:
     def __post_init__(self) -> None:
         if self.granular:
             if self.medium != "granular":
-                raise InputError("granular coefficients (a --preset medium) apply only to medium 'granular'",
+                raise InputError("granular coefficients (of a preset file) apply only to medium 'granular'",
                                  "medium")
             bad = [n for n, _ in self.granular if n not in GRANULAR_OVERRIDES]
             if bad:

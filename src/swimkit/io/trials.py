@@ -54,5 +54,5 @@ def write_trial(trial: MarkerTrial, path, file_format: str, force: bool = False)
     if file_format not in FORMATS:
         raise InputError(f"trial format must be one of {', '.join(FORMATS)}; got {file_format!r}", "file_format")
     if Path(path).exists() and not force:
-        raise InputError(f"{path} exists; pass --force to overwrite it", "force")
+        raise InputError(f"{path} exists; set force to overwrite it", "force")
     {"motive": write_motive, "c3d": write_c3d, "csv": write_csv}[file_format](trial, path)
