@@ -15,6 +15,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..analysis.energetics import CycleEnergetics, gait_energetics
 from ..errors import InputError
 from ..joints import JointModel, LinearSpring, RigidJoints
 from ..joints.base import torque_scale
@@ -43,6 +44,7 @@ class OptimizeConfig:
     problem: EmergentProblem = field(default_factory=lambda: EmergentProblem(grid_points=31, refine_iterations=15))
     synthesis: SynthesisSettings = field(default_factory=lambda: SynthesisSettings(iterations=15))
     end_to_end: bool = False
+    stops: bool = True
 
     def __post_init__(self) -> None:
         if self.compliance not in COMPLIANCE:
@@ -68,6 +70,7 @@ class OptimizeResult:
     elapsed_s: float
     provenance: dict
     joints: JointModel | None = None
+    optimum_energetics: CycleEnergetics | None = None
 
     def to_dict(self) -> dict:
         """The ``--json`` object (keys documented in the README)."""
@@ -82,6 +85,10 @@ class OptimizeResult:
             "command_rotation_per_cycle_rad": float(s.rotation[0]),
             "shape_rms_error_deg": float(s.rms_error_deg[0]),
             "max_abs_alpha_deg": [math.degrees(a) for a in o.max_abs_alpha],
+            "objective": self.config.problem.objective,
+            **({"optimal_work_per_cycle_j": float(self.optimum_energetics.work_per_cycle_j[0]),
+                "optimal_towing_efficiency": float(self.optimum_energetics.towing_efficiency[0]),
+                "energetics_pacing": self.optimum_energetics.pacing} if self.optimum_energetics is not None else {}),
             "circle_displacement_per_cycle_bl": o.circle.exact_bl,
             "square_displacement_per_cycle_bl": o.square.exact_bl,
             "synthesis_method": s.method,
@@ -109,31 +116,41 @@ def _fourier_dict(g) -> dict:
             "cos": np.degrees(g.cos_coefficients).tolist(), "sin": np.degrees(g.sin_coefficients).tolist()}
 
 
-def run(config: OptimizeConfig) -> OptimizeResult:
-    """Optimise the emergent gait, synthesise its command, verify it (and the end-to-end route)."""
+def run(config: OptimizeConfig, progress=None) -> OptimizeResult:
+    """Optimise the emergent gait, synthesise its command, verify it (and the end-to-end route).
+
+    ``progress``, if given, has ``stage(name, total)`` (called as each stage starts) and is called
+    ``progress(done, total)`` within a stage (e.g. :class:`swimkit.cli.progress.Progress`).
+    """
     t0 = time.perf_counter()
+    stage = progress.stage if progress is not None else (lambda name, total=0: None)
+    stage("optimal emergent gait")
     body, medium = config.swimmer.build()
     limit = math.radians(config.joint_limit_deg)
     problem = config.problem if config.problem.joint_limit == limit else _with_limit(config.problem, limit)
     optimum = optimize_emergent_gait(body, medium, problem)
+    energetics = gait_energetics(body, medium, optimum.gait, n_steps=128)
     if config.compliance == "cable":
         joints = cable_joints_for_target(optimum.gait, config.G, medium, body.link_length, k_skin=config.k_skin,
-                                         k_cable=config.k_cable, slack_ratio=config.slack_ratio, joint_limit=limit)
+                                         k_cable=config.k_cable, slack_ratio=config.slack_ratio,
+                                         joint_limit=limit if config.stops else None)
     elif config.compliance == "spring":
         speed = float(np.max(np.abs(optimum.gait.sample(256)[2]))) * body.link_length
         K = 2.0 * torque_scale(medium, body.link_length, speed) if config.stiffness is None else config.stiffness
         joints = LinearSpring(K=K)
     else:
         joints = RigidJoints()
-    synth = synthesize_commands(body, medium, joints, optimum.gait, config.synthesis)
+    stage("command synthesis", config.synthesis.iterations)
+    synth = synthesize_commands(body, medium, joints, optimum.gait, config.synthesis, progress=progress)
     e2e = None
     if config.end_to_end:
+        stage("end-to-end command optimisation")
         e2e = optimize_command_end_to_end(body, medium, joints, synth.commands, order=2, joint_limit=limit,
                                           steps_per_cycle=config.synthesis.steps_per_cycle, target=optimum.gait,
                                           verify_cycles=config.synthesis.verify_cycles,
                                           verify_discard=config.synthesis.discard)
     record = provenance(config=config, body=body, medium=medium, joints=joints, frame=body.frame)
-    return OptimizeResult(config, optimum, synth, e2e, time.perf_counter() - t0, record, joints)
+    return OptimizeResult(config, optimum, synth, e2e, time.perf_counter() - t0, record, joints, energetics)
 
 
 def _with_limit(problem: EmergentProblem, limit: float) -> EmergentProblem:
@@ -155,8 +172,6 @@ def write_outputs(result: OptimizeResult, out_dir) -> list:
     t = np.arange(n + 1) * cmd.period / n
     path = out_dir / "command.csv"
     with open(path, "w", newline="") as fh:
-        fh.write(f"# swimkit {result.provenance['swimkit_version']} optimised command ({result.synthesis.method}); "
-                 "angles in deg\n")
         w = csv.writer(fh)
         w.writerow(["t_s", "psi1_deg", "psi2_deg", "alpha1_target_deg", "alpha2_target_deg"])
         psi = np.degrees(cmd.shape(t))
@@ -182,10 +197,12 @@ OUTPUTS = ("command.csv", "cable_commands.csv")
 def format_summary(result: OptimizeResult) -> str:
     """Readable summary (BL per cycle, degrees)."""
     d = result.to_dict()
-    lines = [f"optimal emergent gait: {d['optimal_displacement_per_cycle_bl']:.4f} BL/cycle exact "
+    lines = [f"optimal emergent gait ({d['objective']}): {d['optimal_displacement_per_cycle_bl']:.4f} BL/cycle exact "
              f"({d['optimal_first_order_displacement_per_cycle_bl']:.4f} first order), peak |alpha| "
              f"{', '.join(f'{a:.1f}' for a in d['max_abs_alpha_deg'])} deg; circle {d['circle_displacement_per_cycle_bl']:.4f}, "
              f"square {d['square_displacement_per_cycle_bl']:.4f}",
+             f"  work into the medium {d['optimal_work_per_cycle_j']:.4g} J per cycle, towing efficiency "
+             f"{d['optimal_towing_efficiency']:.4f}",
              f"command ({d['synthesis_method']}): {d['command_displacement_per_cycle_bl']:.4f} BL/cycle simulated, "
              f"shape RMS error {d['shape_rms_error_deg']:.2f} deg"]
     if "end_to_end_inside_box" in d:
