@@ -28,19 +28,10 @@ FRAME_RATE = number_in(0.0, 100000.0, "Hz")
 TRIAL_OPTIONS = ("--trial-format", "--noise-mm", "--dropouts", "--seed", "--frame-rate")
 
 
-def add_arguments(p: argparse.ArgumentParser) -> None:
-    opt.add_medium_body(p)
-    opt.add_compliance(p, default=DEFAULT_COMPLIANCE)
-    opt.add_gait(p)
-    opt.add_run(p)
-    g = p.add_argument_group("rigid joints")
-    g.add_argument("--area-method", choices=("auto", "pointwise", "grid"), default=None,
-                   help="rigid only: how area integrals are computed: pointwise, or from a 31 x 31 field on a "
-                        "grid covering the gait; auto = pointwise for viscous, grid for granular (default: auto)")
-    g = p.add_argument_group("robot")
-    g.add_argument("--commands-out", default=None, metavar="FILE.csv",
-                   help="cable only: write the robot's commanded cable lengths (mm) and spool motor angles "
-                        "(deg, 9.5 mm spools) over one cycle to this CSV (path)")
+def add_trial_out_options(p: argparse.ArgumentParser) -> None:
+    """``--trial-out FILE --trial-format --noise-mm --dropouts --seed --frame-rate`` (a run written as
+    a synthetic tracked trial; with :func:`trial_target` and :func:`write_trial_out`, for any command
+    that simulates a trajectory)."""
     g = p.add_argument_group("synthetic tracked trial (a dry run of the lab pipeline)")
     g.add_argument("--trial-out", default=None, metavar="FILE",
                    help="write the run as a motion-capture trial: markers at the head tip, joints and tail tip "
@@ -56,6 +47,22 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help=f"random seed of the noise and dropouts, a count {range_text(SEED)} (default 0)")
     g.add_argument("--frame-rate", type=FRAME_RATE, default=None, metavar="HZ",
                    help=f"camera frame rate in frames per s, {range_text(FRAME_RATE)} (default 120, the paper's)")
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    opt.add_medium_body(p)
+    opt.add_compliance(p, default=DEFAULT_COMPLIANCE)
+    opt.add_gait(p)
+    opt.add_run(p)
+    g = p.add_argument_group("rigid joints")
+    g.add_argument("--area-method", choices=("auto", "pointwise", "grid"), default=None,
+                   help="rigid only: how area integrals are computed: pointwise, or from a 31 x 31 field on a "
+                        "grid covering the gait; auto = pointwise for viscous, grid for granular (default: auto)")
+    g = p.add_argument_group("robot")
+    g.add_argument("--commands-out", default=None, metavar="FILE.csv",
+                   help="cable only: write the robot's commanded cable lengths (mm) and spool motor angles "
+                        "(deg, 9.5 mm spools) over one cycle to this CSV (path)")
+    add_trial_out_options(p)
     opt.add_preset(p)
     opt.add_output(p, out_help="also write DIR/simulate.json (the --json object) and, for compliant joints, "
                                "DIR/simulate.nc (trajectory, table and field) (path; created if missing)")
