@@ -193,7 +193,13 @@ def test_figure_list(capsys):
 def test_reproduce_quick(tmp_path, capsys):
     out = tmp_path / "rep"
     assert main(["reproduce", "--out", str(out), "--quick"]) == 0
+    from swimkit.experiments import reproduce_names
+
+    reproduced = {f for n in reproduce_names() for f in FIGURES[n].outputs}
     for spec in FIGURES.values():
+        if not set(spec.outputs) <= reproduced:  # a figure of its own, outside reproduce (claims-map)
+            assert not spec.in_reproduce
+            continue
         for f in spec.outputs:
             assert (out / f).stat().st_size > 0, f
     report = (out / "report.md").read_text()

@@ -1,8 +1,16 @@
-"""Analyses of simulated runs: energetics (:mod:`.energetics`), obstacle outcomes and metrics
-(:mod:`.obstacles`)."""
+"""swimkit.analysis: analyses of simulated runs and of measured data against the model.
 
-from . import energetics
+Modules: :mod:`~swimkit.analysis.energetics` (work, efficiencies, power series of a run);
+:mod:`~swimkit.analysis.tracking` (tracked trials: cycles, displacement per cycle, spread over
+trials), :mod:`~swimkit.analysis.kinematics` (markers to shape and pose),
+:mod:`~swimkit.analysis.synthetic` (simulated runs as tracked trials),
+:mod:`~swimkit.analysis.drag` (drag tests), :mod:`~swimkit.analysis.calibration` (model
+parameters fitted to trials), :mod:`~swimkit.analysis.preset_file` (fitted models as TOML),
+:mod:`~swimkit.analysis.obstacles` (outcomes and metrics among pillars).
+"""
+
+from . import calibration, drag, energetics, kinematics, preset_file, synthetic, tracking
 from .obstacles import ObstacleConfig, ObstacleResult, ObstacleRun, read_command_csv, run, run_trials, trial_grid
 
-__all__ = ["energetics", "ObstacleConfig", "ObstacleResult", "ObstacleRun", "read_command_csv", "run", "run_trials",
-           "trial_grid"]
+__all__ = ["energetics", "calibration", "drag", "kinematics", "preset_file", "synthetic", "tracking",
+           "ObstacleConfig", "ObstacleResult", "ObstacleRun", "read_command_csv", "run", "run_trials", "trial_grid"]

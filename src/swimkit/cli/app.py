@@ -8,13 +8,14 @@ import sys
 
 from .._version import __version__
 from ..errors import InputError, SwimkitError
-from . import field, figure, obstacles, optimize, reproduce, simulate, sweep
+from . import analyze, calibrate, drag, field, figure, obstacles, optimize, reproduce, simulate, sweep
 
 EXIT_USAGE = 2
 EXIT_FAILURE = 1
 
 #: The subcommands, in the order ``swimkit --help`` lists them.
-COMMAND_MODULES = {m.NAME: m for m in (simulate, field, sweep, optimize, obstacles, figure, reproduce)}
+COMMAND_MODULES = {m.NAME: m for m in (simulate, field, sweep, optimize, obstacles, figure, reproduce, analyze, drag,
+                                           calibrate)}
 
 
 class _Parser(argparse.ArgumentParser):
@@ -67,6 +68,9 @@ PARAMETER_FLAGS = {
     "k_cable": "--k-cable", "slack_ratio": "--slack-ratio", "joint_limit_deg": "--joint-limit",
     "steps_per_cycle": "--steps-per-cycle", "discard": "--discard", "grid_points": "--prediction-grid",
     "area_method": "--area-method", "amplitude": "--amplitude", "period": "--period", "cycles": "--cycles",
+    "markers": "--markers", "vertical_axis": "--vertical-axis", "max_gap": "--max-gap", "start": "--start",
+    "noise_mm": "--noise-mm", "dropouts": "--dropouts", "frame_rate": "--frame-rate", "fit": "--fit",
+    "force": "--force",
 }
 
 

@@ -50,8 +50,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="gait phase at the start of one run, deg (any finite number; default 0)")
     g.add_argument("--trials", type=TRIALS, default=None, metavar="N",
                    help=f"an N x N seeded grid of offset x phase, a count {range_text(TRIALS)}")
-    g.add_argument("--seed", type=SEED, default=0, metavar="N",
-                   help=f"seed of the trial grid and of a random layout, a count {range_text(SEED)} (default 0)")
+    g.add_argument("--seed", type=opt.SEED, default=None, metavar="N", help=opt.SEED_HELP)
     g.add_argument("--window-cycles", type=WINDOW, default=10, metavar="N",
                    help=f"cycles after entry within which the body must cross, a count {range_text(WINDOW)} "
                         "(default 10)")
@@ -65,6 +64,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help=f"Coulomb friction coefficient, {range_text(FRICTION)} (default 0.3)")
     opt.add_output(p, out_help="write trajectory.nc, pillars.csv and obstacles.png here (path; created if missing)")
     p.add_argument("--animate", default=None, metavar="FILE.gif", help="write a GIF of the (first) run (path)")
+    from .simulate import add_trial_out_options
+
+    add_trial_out_options(p, with_seed=False)
 
 
 def rules() -> list:
@@ -75,6 +77,8 @@ def rules() -> list:
         opt.Rule(("--amplitude", "--period", "--gait"), lambda a: a.command_file is None,
                  "without --command (the command file sets the gait)"),
         opt.Rule(("--offset", "--phase"), lambda a: a.trials is None, "to one run (not with --trials)"),
+        opt.Rule(("--trial-format", "--noise-mm", "--dropouts", "--frame-rate"), lambda a: a.trial_out is not None,
+                 "with --trial-out"),
     ]
 
 
@@ -90,7 +94,7 @@ def config_from_args(args):
     layout = args.layout if args.layout in LAYOUTS else read_csv(args.layout)
     return ob.ObstacleConfig(
         swimmer=opt.swimmer(args), command=command, G=opt.value(args, "G"), layout=layout,
-        pillar_diameter=args.pillar_diameter, spacing=args.spacing, seed=args.seed, cycles=args.cycles,
+        pillar_diameter=args.pillar_diameter, spacing=args.spacing, seed=opt.value(args, "seed", 0), cycles=args.cycles,
         steps_per_cycle=opt.value(args, "steps_per_cycle"),
         torque_limit=args.torque_limit if args.torque_limit > 0 else None, stiffness=args.contact_stiffness,
         friction=args.friction, k_skin=args.k_skin, k_cable=args.k_cable, slack_ratio=opt.value(args, "slack_ratio"),
@@ -104,6 +108,9 @@ def run(args) -> int:
     outputs = Outputs(args.force)
     paths = outputs.directory(args.out, "--out", FILES) if args.out else []
     gif = outputs.file(args.animate, "--animate", (".gif",)) if args.animate else None
+    from .simulate import trial_target, write_trial_out
+
+    trial = trial_target(args, outputs)
     config = config_from_args(args)
     progress = for_args(args, NAME)
     with outputs:
@@ -131,8 +138,11 @@ def run(args) -> int:
             progress.stage("animation", 120, unit="frame")
             animate_obstacle_run(result.trajectory, result.layout, outputs.path(gif), progress=progress)
             progress.close_stage()
+        trial_record = write_trial_out(args, result.trajectory, trial, outputs) if trial is not None else None
         written = outputs.commit()
     d = result.to_dict()
+    if trial_record is not None:
+        d["trial_out"] = trial_record
     d["files"] = [str(p) for p in written]
     if args.json:
         emit_json(d)

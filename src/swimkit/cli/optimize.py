@@ -44,6 +44,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="skip the exact-displacement refinement of the height-function optimum")
     g.add_argument("--end-to-end", action="store_true",
                    help="also optimise the command directly on the simulated displacement, for comparison")
+    opt.add_preset(p)
     opt.add_output(p)
 
 
@@ -52,6 +53,7 @@ def run(args) -> int:
     from ..optimize.commands import SynthesisSettings
     from ..optimize.emergent import EmergentProblem
 
+    preset = opt.apply_preset(args, DEFAULT_COMPLIANCE)
     kind = opt.compliance(args, DEFAULT_COMPLIANCE)
     opt.refuse_inapplicable(args, opt.medium_rules() + opt.compliance_rules(DEFAULT_COMPLIANCE, limit_any=True) + [
         opt.Rule(("--mass",), lambda a: False, "to simulate and sweep (optimize reports the work per cycle and the "
@@ -84,6 +86,8 @@ def run(args) -> int:
         record = result.to_dict()
         record["circular_command_amplitude_deg"] = circle_config.amplitude_deg
         record["circular_command_displacement_per_cycle_bl"] = float(circle.displacement_mean[0])
+        if preset is not None:
+            record["preset"] = preset
         if paths:
             stage = outputs.staging(args.out)
             optimize_run.write_outputs(result, stage)

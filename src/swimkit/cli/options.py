@@ -161,6 +161,11 @@ def add_output(p: argparse.ArgumentParser, out: str | None = "DIR", out_required
     g.add_argument("--quiet", action="store_true", help="no progress bar or progress lines")
 
 
+SEED = types.integer_in(0)
+SEED_HELP = (f"seed of the command's random draws, a count {_r(SEED)} (default 0): in simulate the noise and "
+             "dropouts of --trial-out; in obstacles also the trial grid and a random layout")
+
+
 # ---- resolution -------------------------------------------------------------------------------
 
 def given(args, dest: str) -> bool:
@@ -224,7 +229,55 @@ def swimmer(args):
 
     return SwimmerConfig(medium=value(args, "medium"), drag_ratio=args.drag_ratio,
                          drag_coefficient=args.drag_coefficient, head=args.head, frame=value(args, "frame"),
-                         link_length=value(args, "link_length"), elements_per_link=value(args, "elements"))
+                         link_length=value(args, "link_length"), elements_per_link=value(args, "elements"),
+                         granular=getattr(args, "granular_overrides", ()))
+
+
+# ---- presets (fitted models from calibrate and drag) -------------------------------------------
+
+#: Preset [joints] keys -> the option (dest) they set.
+PRESET_JOINTS = {"k_skin": "k_skin", "k_cable": "k_cable", "slack_ratio": "slack_ratio",
+                 "stiffness": "stiffness", "joint_limit_deg": "joint_limit"}
+CABLE_PRESET_KEYS = ("k_skin", "k_cable", "slack_ratio", "joint_limit_deg")
+
+
+def add_preset(p: argparse.ArgumentParser) -> None:
+    """``--preset FILE.toml``: a fitted model written by ``swimkit calibrate`` or ``swimkit drag``."""
+    g = p.add_argument_group("preset")
+    g.add_argument("--preset", default=None, metavar="FILE.toml",
+                   help="a fitted model from swimkit calibrate or drag (path): its granular coefficients and "
+                        "its joint stiffnesses, slack ratio and joint limit, except options given here")
+
+
+def apply_preset(args, default_compliance: str) -> dict | None:
+    """Set the options a ``--preset`` file holds and the user did not type; returns what was
+    applied (for the JSON output), None without a preset. Joint options that do not apply to the
+    run's joint model are left out (and listed under ``not_applied``)."""
+    if getattr(args, "preset", None) is None:
+        return None
+    from ..analysis.preset_file import read_preset
+    from ..media.presets import plastic_spheres_6mm
+
+    medium, joints = read_preset(args.preset)
+    applied: dict = {"file": str(args.preset), "medium": None, "joints": {}, "not_applied": []}
+    if medium is not None:
+        if value(args, "medium") != "granular":
+            raise InputError(f"--preset {args.preset} holds a granular medium; it cannot be used with --medium viscous")
+        base = plastic_spheres_6mm()
+        args.granular_overrides = tuple((n, float(getattr(medium, n))) for n in ("C_S", "C_F", "gamma0", "C_L", "v0")
+                                        if float(getattr(medium, n)) != float(getattr(base, n)))
+        applied["medium"] = medium.describe()
+    kind = compliance(args, default_compliance)
+    for key, dest in PRESET_JOINTS.items():
+        if key not in joints or not hasattr(args, dest):
+            continue
+        fits = (kind == "cable") if key in CABLE_PRESET_KEYS else (kind == "spring")
+        if given(args, dest) or not fits:
+            applied["not_applied"].append(key)
+            continue
+        setattr(args, dest, float(joints[key]))
+        applied["joints"][key] = float(joints[key])
+    return applied
 
 
 def joint_limit_deg(args) -> float | None:

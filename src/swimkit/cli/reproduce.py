@@ -37,8 +37,9 @@ def run(args) -> int:
         if run is None:
             progress.stage(f"[{i}/{n}] {name}")
         else:
-            progress.close_stage()
-            progress.note(f"[{i}/{n}] {name} {'FAILED' if run.error else 'done'} in {run.elapsed_s:.1f} s")
+            progress.close_stage()  # off a terminal this prints the stage's "done in" line
+            if run.error or progress.terminal:
+                progress.note(f"[{i}/{n}] {name} {'FAILED' if run.error else 'done'} in {run.elapsed_s:.1f} s")
 
     with outputs:
         stage = outputs.staging(args.out)

@@ -3,12 +3,14 @@
 from __future__ import annotations
 
 import argparse
+import math
 
 from ..errors import InputError
 from . import options as opt
 from .common import emit_json
 from .outputs import Outputs
 from .progress import for_args
+from .types import integer_in, number_in, range_text
 
 NAME = "simulate"
 HELP = "displacement per cycle of a commanded gait, rigid or compliant joints"
@@ -19,6 +21,32 @@ DESCRIPTION = ("Displacement per cycle of a commanded gait. Rigid joints (defaul
                "first-order predictions of the emergent loop.")
 DEFAULT_COMPLIANCE = "rigid"
 FILES = ("simulate.json", "simulate.nc")
+NOISE_MM = number_in(0.0, 1000.0, "mm", low_open=False)
+DROPOUTS = integer_in(0, 100000)
+SEED = integer_in(0)
+FRAME_RATE = number_in(0.0, 100000.0, "Hz")
+TRIAL_OPTIONS = ("--trial-format", "--noise-mm", "--dropouts", "--seed", "--frame-rate")
+
+
+def add_trial_out_options(p: argparse.ArgumentParser, with_seed: bool = True) -> None:
+    """``--trial-out FILE --trial-format --noise-mm --dropouts --seed --frame-rate`` (a run written as
+    a synthetic tracked trial; with :func:`trial_target` and :func:`write_trial_out`, for any command
+    that simulates a trajectory)."""
+    g = p.add_argument_group("synthetic tracked trial (a dry run of the lab pipeline)")
+    g.add_argument("--trial-out", default=None, metavar="FILE",
+                   help="write the run as a motion-capture trial: markers at the head tip, joints and tail tip "
+                        "(path; .csv, or .c3d for --trial-format c3d); rigid joints: 7 cycles unless --cycles")
+    g.add_argument("--trial-format", choices=("motive", "c3d", "csv"), default=None,
+                   help="format of --trial-out (default: c3d for a .c3d file, else motive); Motive files are Y "
+                        "up in mm, C3D and plain CSV Z up")
+    g.add_argument("--noise-mm", type=NOISE_MM, default=None, metavar="MM",
+                   help=f"Gaussian noise on every marker coordinate, {range_text(NOISE_MM)} (default 0)")
+    g.add_argument("--dropouts", type=DROPOUTS, default=None, metavar="N",
+                   help=f"occlusions of one marker each, up to 0.08 s long, a count {range_text(DROPOUTS)} (default 0)")
+    if with_seed:  # (a command with its own --seed uses it for the noise too)
+        g.add_argument("--seed", type=opt.SEED, default=None, metavar="N", help=opt.SEED_HELP)
+    g.add_argument("--frame-rate", type=FRAME_RATE, default=None, metavar="HZ",
+                   help=f"camera frame rate in frames per s, {range_text(FRAME_RATE)} (default 120, the paper's)")
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -34,6 +62,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     g.add_argument("--commands-out", default=None, metavar="FILE.csv",
                    help="cable only: write the robot's commanded cable lengths (mm) and spool motor angles "
                         "(deg, 9.5 mm spools) over one cycle to this CSV (path)")
+    add_trial_out_options(p)
+    opt.add_preset(p)
     opt.add_output(p, out_help="also write DIR/simulate.json (the --json object) and, for compliant joints, "
                                "DIR/simulate.nc (trajectory, table and field) (path; created if missing)")
 
@@ -46,7 +76,35 @@ def rules() -> list:
                opt.Rule(("--area-method",), lambda a: not compliant(a), "to --compliance rigid (compliant runs "
                         "integrate the emergent loop over a connection field; see --prediction-grid)"),
                opt.Rule(("--commands-out",), lambda a: opt.compliance(a, DEFAULT_COMPLIANCE) == "cable",
-                        "to --compliance cable")])
+                        "to --compliance cable"),
+               opt.Rule(TRIAL_OPTIONS, lambda a: a.trial_out is not None, "with --trial-out")])
+
+
+def trial_target(args, outputs: Outputs):
+    """Plan --trial-out before computing: (path, format) or None."""
+    if args.trial_out is None:
+        return None
+    from pathlib import Path
+
+    fmt = args.trial_format or ("c3d" if Path(args.trial_out).suffix.lower() == ".c3d" else "motive")
+    return outputs.file(args.trial_out, "--trial-out", (".c3d",) if fmt == "c3d" else (".csv",)), fmt
+
+
+def write_trial_out(args, trajectory, target, outputs: Outputs) -> dict:
+    """The run as a synthetic tracked trial (:func:`swimkit.analysis.synthetic.synthetic_trial`)."""
+    from ..analysis.synthetic import FORMAT_VERTICAL, synthetic_trial
+    from ..io import write_trial
+
+    path, fmt = target
+    rate = opt.value(args, "frame_rate", 120.0)
+    noise = opt.value(args, "noise_mm", 0.0)
+    drops = opt.value(args, "dropouts", 0)
+    seed = opt.value(args, "seed", 0)
+    trial = synthetic_trial(trajectory, row=0, frame_rate=rate, noise_mm=noise, dropouts=drops, seed=seed,
+                            vertical=FORMAT_VERTICAL[fmt], file_format=fmt)
+    write_trial(trial, outputs.path(path), fmt, force=True)
+    return {"file": str(path), "format": fmt, "frames": trial.n_frames, "frame_rate_hz": rate, "noise_mm": noise,
+            "dropouts": drops, "seed": seed, "vertical_axis": FORMAT_VERTICAL[fmt]}
 
 
 def compliant_config(args, compliance: str, G_values: tuple = (), stiffness=None):
@@ -98,9 +156,11 @@ def run_compliant(args, config, progress, desc: str):
 
 def run(args) -> int:
     opt.refuse_inapplicable(args, rules())
+    preset = opt.apply_preset(args, DEFAULT_COMPLIANCE)
     kind = opt.compliance(args, DEFAULT_COMPLIANCE)
     outputs = Outputs(args.force)
     commands_out = outputs.file(args.commands_out, "--commands-out", (".csv",)) if args.commands_out else None
+    trial = trial_target(args, outputs)
     files = outputs.directory(args.out, "--out", FILES if kind != "rigid" else FILES[:1]) if args.out else []
     progress = for_args(args, NAME)
     with outputs:
@@ -114,6 +174,16 @@ def run(args) -> int:
             result = prescribed.run(config)
             record = result.to_dict()
             summary = prescribed.format_summary(result)
+            if trial is not None:  # the prescribed shape integrated in time: the trial's motion
+                from ..dynamics import simulate
+                from ..gaits import CircleGait
+                from ..joints import RigidJoints
+
+                body, medium = config.swimmer.build()
+                traj = simulate(body, medium, RigidJoints(), CircleGait(math.radians(config.amplitude_deg),
+                                                                         config.period_s),
+                                cycles=opt.value(args, "cycles", 7), steps_per_cycle=opt.value(args, "steps_per_cycle"))
+                record["trial_out"] = write_trial_out(args, traj, trial, outputs)
         else:
             from ..experiments import compliance
 
@@ -124,6 +194,8 @@ def run(args) -> int:
             summary = compliance.format_summary(result)
             if files:
                 result.to_netcdf(str(outputs.path(files[1])))
+            if trial is not None:
+                record["trial_out"] = write_trial_out(args, result.trajectory, trial, outputs)
         if commands_out is not None:
             from ..robot import robot_commands
 
@@ -131,6 +203,8 @@ def run(args) -> int:
             robot_commands(joints, config.command(), samples_per_cycle=config.steps_per_cycle).to_csv(
                 str(outputs.path(commands_out)))
             record["commands_out"] = str(commands_out)
+        if preset is not None:
+            record["preset"] = preset
         if files:
             record["files"] = [str(p) for p in files]
             emit_json(record, outputs.path(files[0]))

@@ -126,3 +126,18 @@ slack_ratio.range_text = "> 1"  # type: ignore[attr-defined]
 
 #: ``START:STOP:STEP`` of G values (>= 0).
 parse_G_range = value_range(0.0, False, "", "G range")
+
+
+def G_value_list(text: str) -> tuple[float, ...]:
+    """``0,0.5,1`` -> (0.0, 0.5, 1.0): compliance values, each >= 0 (one per tracked trial)."""
+    out = []
+    for part in text.split(","):
+        v = finite(part.strip())
+        if v < 0:
+            raise argparse.ArgumentTypeError(f"G must be >= 0 (dimensionless), got {part.strip()!r}")
+        out.append(v)
+    return tuple(out)
+
+
+G_value_list.__name__ = "G list"
+G_VALUE_LIST = G_value_list

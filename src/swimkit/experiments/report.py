@@ -138,6 +138,9 @@ def _derived_sections(result: ReproduceResult) -> list[str]:
             continue
         source = next((r for r in result.runs if not r.error and set(spec.outputs) <= {p.name for p in r.paths}), None)
         if source is None:
+            if not spec.in_reproduce:  # a figure of its own, not part of reproduce: say how to make it
+                lines += ["", f"## {name}", "", spec.description + ".", "",
+                          f"Not part of `swimkit reproduce`; `swimkit figure {name} --out DIR` writes it.", ""]
             continue
         lines += ["", f"## {name}", "", spec.description + ".", "",
                   f"Written by `{source.spec.name}` above from the same computation (numbers there); "
