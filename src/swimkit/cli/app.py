@@ -8,13 +8,13 @@ import sys
 
 from .._version import __version__
 from ..errors import InputError, SwimkitError
-from . import field, figure, optimize, reproduce, simulate, sweep
+from . import config, field, figure, optimize, reproduce, simulate, study, sweep
 
 EXIT_USAGE = 2
 EXIT_FAILURE = 1
 
 #: The subcommands, in the order ``swimkit --help`` lists them.
-COMMAND_MODULES = {m.NAME: m for m in (simulate, field, sweep, optimize, figure, reproduce)}
+COMMAND_MODULES = {m.NAME: m for m in (simulate, field, sweep, optimize, figure, reproduce, study)}
 
 
 class _Parser(argparse.ArgumentParser):
@@ -36,6 +36,7 @@ def build_parser() -> argparse.ArgumentParser:
     for name, module in COMMAND_MODULES.items():
         p = sub.add_parser(name, help=module.HELP, description=module.DESCRIPTION)
         module.add_arguments(p)
+        config.add_config_option(p)
         parser.subcommands[name] = p
     return parser
 
@@ -84,6 +85,12 @@ def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``swimkit`` command; returns the exit code."""
     parser = build_parser()
     argv = _join_negative_values(sys.argv[1:] if argv is None else list(argv))
+    try:
+        argv = config.expand(parser, argv)  # --config FILE.toml: the file's options, then the typed ones
+    except InputError as exc:
+        name = argv[0] if argv and argv[0] in COMMAND_MODULES else ""
+        print(f"swimkit{' ' + name if name else ''}: error: {exc}", file=sys.stderr)
+        return EXIT_USAGE
     args, extras = parser.parse_known_args(argv)
     if args.command is None:
         if extras:

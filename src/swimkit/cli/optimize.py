@@ -47,18 +47,23 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     opt.add_output(p)
 
 
-def run(args) -> int:
-    from ..experiments import compliance, optimize_run
-    from ..optimize.commands import SynthesisSettings
-    from ..optimize.emergent import EmergentProblem
-
-    kind = opt.compliance(args, DEFAULT_COMPLIANCE)
+def check(args) -> None:
+    """Refuse the options that do not apply."""
     opt.refuse_inapplicable(args, opt.medium_rules() + opt.compliance_rules(DEFAULT_COMPLIANCE, limit_any=True) + [
         opt.Rule(("--mass",), lambda a: False, "to simulate and sweep (optimize reports the work per cycle and the "
                  "towing efficiency, not the cost of transport)")])
-    outputs = Outputs(args.force)
-    names = FILES if kind == "cable" else (FILES[0], FILES[2])
-    paths = dict(zip(names, outputs.directory(args.out, "--out", names))) if args.out else {}
+
+
+def compute(args, progress):
+    """The optimisation of ``args`` and the circular command beside it: ``(record, result)``;
+    ``record`` is the ``--json`` object without the files."""
+    from ..experiments import optimize_run
+    from ..optimize.commands import SynthesisSettings
+    from ..optimize.emergent import EmergentProblem
+    from .simulate import compliant_config, run_compliant
+
+    check(args)
+    kind = opt.compliance(args, DEFAULT_COMPLIANCE)
     cycles, discard = opt.cycles_and_discard(args)
     box = opt.value(args, "joint_limit")
     stops = opt.joint_limit_deg(args)
@@ -73,17 +78,36 @@ def run(args) -> int:
         synthesis=SynthesisSettings(order=args.command_order, iterations=args.iterations, steps_per_cycle=steps,
                                     verify_cycles=max(cycles, 2), discard=discard),
         end_to_end=args.end_to_end)
+    result = optimize_run.run(config, progress=progress)
+    progress.close_stage()
+    circle_config = compliant_config(args, kind, (opt.value(args, "G"),), stiffness=args.stiffness)
+    circle = run_compliant(args, circle_config, progress, f"circular command A = {circle_config.amplitude_deg:g} deg")
+    record = result.to_dict()
+    record["circular_command_amplitude_deg"] = circle_config.amplitude_deg
+    record["circular_command_displacement_per_cycle_bl"] = float(circle.displacement_mean[0])
+    return record, result
+
+
+def record(args, progress=None) -> dict:
+    """The JSON object of ``swimkit optimize ARGS --json`` without ``files``, computed without
+    writing any file (the task of ``swimkit study``)."""
+    from .progress import Progress
+
+    return compute(args, Progress(NAME, enabled=False) if progress is None else progress)[0]
+
+
+def run(args) -> int:
+    from ..experiments import optimize_run
+
+    check(args)
+    kind = opt.compliance(args, DEFAULT_COMPLIANCE)
+    outputs = Outputs(args.force)
+    names = FILES if kind == "cable" else (FILES[0], FILES[2])
+    paths = dict(zip(names, outputs.directory(args.out, "--out", names))) if args.out else {}
+    opt.cycles_and_discard(args)
     progress = for_args(args, NAME)
     with outputs:
-        result = optimize_run.run(config, progress=progress)
-        progress.close_stage()
-        from .simulate import compliant_config, run_compliant
-
-        circle_config = compliant_config(args, kind, (opt.value(args, "G"),), stiffness=args.stiffness)
-        circle = run_compliant(args, circle_config, progress, f"circular command A = {circle_config.amplitude_deg:g} deg")
-        record = result.to_dict()
-        record["circular_command_amplitude_deg"] = circle_config.amplitude_deg
-        record["circular_command_displacement_per_cycle_bl"] = float(circle.displacement_mean[0])
+        record, result = compute(args, progress)
         if paths:
             stage = outputs.staging(args.out)
             optimize_run.write_outputs(result, stage)
@@ -94,7 +118,7 @@ def run(args) -> int:
         emit_json(record)
     else:
         print(optimize_run.format_summary(result))
-        print(f"circular command A = {circle_config.amplitude_deg:g} deg through the same joints: "
+        print(f"circular command A = {record['circular_command_amplitude_deg']:g} deg through the same joints: "
               f"{record['circular_command_displacement_per_cycle_bl']:.4f} BL/cycle simulated")
         if written:
             print("wrote " + ", ".join(str(p) for p in written))

@@ -4,7 +4,8 @@ A :class:`Progress` is handed to the library as the callbacks its long functions
 (``progress(step, n)`` of :func:`~swimkit.dynamics.forward.simulate`, ``progress(done, total)``
 of field computations, stage names of the optimisation). On a terminal it draws a tqdm bar (shown
 from the start, so that a first-use compile is not silent); off a terminal (a log file, CI, a
-pipe) it prints a line ``swimkit CMD: STAGE 40% (12.3 s)`` at most every :attr:`every_s` seconds
+pipe) it prints a line ``swimkit CMD: STAGE 40% (12/30 tasks, 0.52 tasks/s, 35 s left) (23.1 s)``
+at most every :attr:`every_s` seconds
 and at the end of each stage, so that a long run is never silent.
 """
 
@@ -82,7 +83,12 @@ class Progress:
 
     def _fraction(self) -> str:
         if self._total:
-            return f"{100.0 * self._done / self._total:.0f}% ({self._done}/{self._total} {self._unit}s)"
+            text = f"{100.0 * self._done / self._total:.0f}% ({self._done}/{self._total} {self._unit}s"
+            elapsed = time.perf_counter() - self._t0
+            if self._done > 0 and elapsed > 0:
+                rate = self._done / elapsed
+                text += f", {rate:.3g} {self._unit}s/s, {(self._total - self._done) / rate:.0f} s left"
+            return text + ")"
         return f"{self._done} {self._unit}s"
 
     def close_stage(self) -> None:

@@ -72,34 +72,51 @@ def run_compliant(args, config, progress, desc: str):
     return result
 
 
-def run(args) -> int:
+def check(args) -> None:
+    """Refuse the options that do not apply (before any output is planned or work is done)."""
     opt.refuse_inapplicable(args, rules())
+
+
+def compute(args, progress):
+    """The run of ``args``: ``(record, result, config, summary)``; ``record`` is the ``--json``
+    object without the files."""
+    check(args)
+    kind = opt.compliance(args, DEFAULT_COMPLIANCE)
+    if kind == "rigid":
+        from ..experiments import prescribed
+
+        config = prescribed.PrescribedConfig(
+            swimmer=opt.swimmer(args), gait=opt.value(args, "gait"), amplitude_deg=opt.value(args, "amplitude"),
+            period_s=opt.value(args, "period"), cycles=opt.value(args, "cycles", 1),
+            area_method=opt.value(args, "area_method", "auto"), mass_kg=args.mass)
+        result = prescribed.run(config)
+        return result.to_dict(), result, config, prescribed.format_summary(result)
+    from ..experiments import compliance
+
+    config = compliant_config(args, kind, (opt.value(args, "G"),), stiffness=args.stiffness)
+    result = run_compliant(args, config, progress, f"{kind} joints")
+    return compliance.single_record(result), result, config, compliance.format_summary(result)
+
+
+def record(args, progress=None) -> dict:
+    """The JSON object of ``swimkit simulate ARGS --json`` (keys in README.md), computed without
+    writing any file (the task of ``swimkit study``)."""
+    from .progress import Progress
+
+    return compute(args, Progress(NAME, enabled=False) if progress is None else progress)[0]
+
+
+def run(args) -> int:
+    check(args)
     kind = opt.compliance(args, DEFAULT_COMPLIANCE)
     outputs = Outputs(args.force)
     commands_out = outputs.file(args.commands_out, "--commands-out", (".csv",)) if args.commands_out else None
     files = outputs.directory(args.out, "--out", FILES if kind != "rigid" else FILES[:1]) if args.out else []
     progress = for_args(args, NAME)
     with outputs:
-        if kind == "rigid":
-            from ..experiments import prescribed
-
-            config = prescribed.PrescribedConfig(
-                swimmer=opt.swimmer(args), gait=opt.value(args, "gait"), amplitude_deg=opt.value(args, "amplitude"),
-                period_s=opt.value(args, "period"), cycles=opt.value(args, "cycles", 1),
-                area_method=opt.value(args, "area_method", "auto"), mass_kg=args.mass)
-            result = prescribed.run(config)
-            record = result.to_dict()
-            summary = prescribed.format_summary(result)
-        else:
-            from ..experiments import compliance
-
-            G = opt.value(args, "G")
-            config = compliant_config(args, kind, (G,), stiffness=args.stiffness)
-            result = run_compliant(args, config, progress, f"{kind} joints")
-            record = compliance.single_record(result)
-            summary = compliance.format_summary(result)
-            if files:
-                result.to_netcdf(str(outputs.path(files[1])))
+        record, result, config, summary = compute(args, progress)
+        if files and kind != "rigid":
+            result.to_netcdf(str(outputs.path(files[1])))
         if commands_out is not None:
             from ..robot import robot_commands
 

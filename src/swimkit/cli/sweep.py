@@ -29,21 +29,48 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     opt.add_output(p, out_required=True)
 
 
-def run(args) -> int:
+def check(args) -> None:
+    """Refuse options that do not apply, and a sweep without its range."""
     opt.refuse_inapplicable(args, opt.medium_rules() + opt.compliance_rules(DEFAULT_COMPLIANCE))
     kind = opt.compliance(args, DEFAULT_COMPLIANCE)
     if kind == "cable" and args.G is None:
         raise InputError("--G START:STOP:STEP is required with --compliance cable (e.g. --G 0:1.25:0.25)")
     if kind == "spring" and args.stiffness is None:
         raise InputError("--stiffness START:STOP:STEP is required with --compliance spring (N m/rad)")
+
+
+def _config(args):
+    if opt.compliance(args, DEFAULT_COMPLIANCE) == "cable":
+        return compliant_config(args, "cable", args.G), f"{len(args.G)} G value(s)"
+    return (compliant_config(args, "spring", stiffness=tuple(args.stiffness)),
+            f"{len(args.stiffness)} stiffness value(s)")
+
+
+def json_record(result) -> dict:
+    """The ``--json`` object of a sweep's result (without the files): one row per swept value."""
+    from ..experiments import compliance
+
+    return {"rows": compliance.json_rows(result), "engine": compliance.engine(result), "elapsed_s": result.elapsed_s,
+            "parameters": compliance.run_parameters(result), "provenance": result.provenance}
+
+
+def record(args, progress=None) -> dict:
+    """The JSON object of ``swimkit sweep ARGS --json`` without ``files``, computed without writing
+    any file; ``record(args)["rows"][i]`` is the per-row record (the keys of the compliant
+    ``simulate --json`` at that value)."""
+    from .progress import Progress
+
+    check(args)
+    config, desc = _config(args)
+    progress = Progress(NAME, enabled=False) if progress is None else progress
+    return json_record(run_compliant(args, config, progress, desc))
+
+
+def run(args) -> int:
+    check(args)
     outputs = Outputs(args.force)
     paths = outputs.directory(args.out, "--out", FILES)
-    if kind == "cable":
-        config = compliant_config(args, "cable", args.G)
-        desc = f"{len(args.G)} G value(s)"
-    else:
-        config = compliant_config(args, "spring", stiffness=tuple(args.stiffness))
-        desc = f"{len(args.stiffness)} stiffness value(s)"
+    config, desc = _config(args)
     from ..experiments import compliance
 
     progress = for_args(args, NAME)
@@ -56,9 +83,7 @@ def run(args) -> int:
         save_displacement_vs_G(result, outputs.path(paths[2]))
         written = outputs.commit()
     if args.json:
-        emit_json({"rows": compliance.json_rows(result), "files": [str(p) for p in written],
-                   "engine": compliance.engine(result), "elapsed_s": result.elapsed_s,
-                   "parameters": compliance.run_parameters(result), "provenance": result.provenance})
+        emit_json({**json_record(result), "files": [str(p) for p in written]})
     else:
         print(compliance.markdown(result))
         print(f"sweep: {desc}, {config.cycles} cycles (first {config.discard} discarded) in {result.elapsed_s:.1f} s "

@@ -40,7 +40,9 @@ class SolverSettings:
         ``c_perp / c_par`` of the anisotropic viscous medium whose body velocity starts a cold
         nonlinear solve.
     threads : int
-        Threads for batches (rows and states are split over them); 0 (default) uses every core.
+        Threads for batches (rows and states are split over them); 0 (default) uses every core,
+        or ``SWIMKIT_THREADS`` when that environment variable is set (the workers of
+        ``swimkit study`` set it to 1: one process a core). Results do not depend on it.
     """
 
     tol: float = 1e-10
@@ -84,7 +86,7 @@ class SolverSettings:
 
     def n_threads(self, rows: int) -> int:
         """Threads for ``rows`` independent rows: ``threads`` (or every core), at most one a row."""
-        n = self.threads or os.cpu_count() or 1
+        n = self.threads or env_threads() or os.cpu_count() or 1
         return max(1, min(n, rows))
 
     def describe(self) -> dict:
@@ -92,6 +94,23 @@ class SolverSettings:
         return {"tol": self.tol, "max_iter": self.max_iter, "armijo": self.armijo, "backtrack": list(self.backtrack),
                 "continuation": list(self.continuation), "substeps": list(self.substeps),
                 "guide_drag_ratio": self.guide_drag_ratio, "threads": self.threads}
+
+
+THREADS_ENV = "SWIMKIT_THREADS"
+
+
+def env_threads() -> int:
+    """``SWIMKIT_THREADS`` as a count (0 when unset); an :class:`InputError` if it is not an integer >= 1."""
+    text = os.environ.get(THREADS_ENV, "").strip()
+    if not text:
+        return 0
+    try:
+        n = int(text)
+    except ValueError:
+        n = 0
+    if n < 1:
+        raise InputError(f"{THREADS_ENV} must be an integer >= 1 (threads per process), got {text!r}")
+    return n
 
 
 #: The settings used when a caller passes none.
