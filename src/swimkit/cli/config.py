@@ -128,7 +128,9 @@ def value_to_argv(name: str, action: argparse.Action, value, where: str) -> list
         try:
             converted = action.type(text)
         except (argparse.ArgumentTypeError, ValueError, TypeError) as exc:
-            raise InputError(f"{where}: key {name!r}: {exc} (allowed: {_describe(action)})") from None
+            allowed = _describe(action)
+            hint = "" if allowed in str(exc) else f" (allowed: {allowed})"
+            raise InputError(f"{where}: key {name!r}: {exc}{hint}") from None
     if action.choices is not None and converted not in action.choices:
         raise InputError(f"{where}: key {name!r} must be {_describe(action)}, got {value!r}")
     return [f"{flag}={text}"]
