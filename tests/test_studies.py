@@ -28,7 +28,11 @@ from swimkit.studies import spec as spec_module  # noqa: E402
 from swimkit.studies import tasks  # noqa: E402
 from swimkit.studies.store import StudyStore  # noqa: E402
 
-SRC = str(Path(__file__).resolve().parents[1] / "src")
+import swimkit  # noqa: E402
+
+#: The directory of the swimkit these tests import: subprocesses use the same one (and its
+#: compiled-kernel cache).
+SRC = str(Path(swimkit.__file__).resolve().parents[1])
 COARSE = """
 [base]
 medium = "granular"

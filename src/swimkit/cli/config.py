@@ -122,7 +122,7 @@ def value_to_argv(name: str, action: argparse.Action, value, where: str) -> list
         raise InputError(f"{where}: key {name!r} must be {_describe(action)}, got {kind} ({value!r})")
     if not isinstance(value, (int, float, str)):
         raise InputError(f"{where}: key {name!r} must be {_describe(action)}, got {value!r}")
-    text = repr(value) if isinstance(value, float) else str(value)
+    text = repr(float(value)) if isinstance(value, float) else str(value)
     converted = text
     if action.type is not None:
         try:
