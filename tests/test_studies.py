@@ -278,3 +278,14 @@ def test_status_of_a_path_that_is_not_a_store(tmp_path, capsys):
     assert_one_line_error(capsys, main(["study", "status", str(tmp_path / "d")]), "not a swimkit study store")
     assert_one_line_error(capsys, main(["study", "run", str(write(tmp_path, STUDY)), "--out", str(tmp_path / "d"),
                                         "--executor", "serial", "--force"]), "not a swimkit study store")
+
+
+@pytest.mark.parametrize("argv, needle", [
+    (["--executor", "serial", "--workers", "2"], "--workers applies only to --executor processes or dask"),
+    (["--executor", "processes", "--scheduler", "tcp://127.0.0.1:1"], "--scheduler applies only to --executor dask"),
+    (["--executor", "dask", "--scheduler", "127.0.0.1:1"], "tcp://HOST:PORT"),
+])
+def test_executor_options_that_do_not_go_together(tmp_path, capsys, argv, needle):
+    code = main(["study", "run", str(write(tmp_path, STUDY)), "--out", str(tmp_path / "x.zarr"), *argv])
+    assert_one_line_error(capsys, code, needle)
+    assert not (tmp_path / "x.zarr").exists()

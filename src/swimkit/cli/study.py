@@ -64,6 +64,23 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         p.subcommands[name] = q
 
 
+def validate_executor(name: str, workers: int | None = None, scheduler: str | None = None) -> None:
+    """An :class:`InputError` for executor options that do not go together (before anything starts)."""
+    from ..studies import executors
+
+    if name not in executors.EXECUTORS:
+        raise InputError(f"--executor must be one of {', '.join(executors.EXECUTORS)}, got {name!r}")
+    if scheduler is not None and name != "dask":
+        raise InputError("--scheduler applies only to --executor dask")
+    if name == "serial" and workers not in (None, 1):
+        raise InputError("--workers applies only to --executor processes or dask")
+    if scheduler is not None and workers is not None:
+        raise InputError("--workers applies to a local dask cluster; with --scheduler the cluster's workers are used")
+    if scheduler is not None and not scheduler.startswith(("tcp://", "tls://", "inproc://", "ucx://", "ws://",
+                                                           "wss://")):
+        raise InputError(f"--scheduler must be an address like tcp://HOST:PORT, got {scheduler!r}")
+
+
 def run(args) -> int:
     action = getattr(args, "study_command", None)
     if action is None:
@@ -73,11 +90,15 @@ def run(args) -> int:
 
 def _run(args) -> int:
     from ..studies import executors, runner, spec as spec_module
-    from ..studies.store import StudyStore
+    from ..studies.store import StudyMismatch, StudyStore
 
     spec = spec_module.load(args.study)
-    executors.validate(args.executor, args.workers, args.scheduler)
-    store, resumed = StudyStore.create(args.out, spec, force=args.force)
+    validate_executor(args.executor, args.workers, args.scheduler)
+    try:
+        store, resumed = StudyStore.create(args.out, spec, force=args.force)
+    except StudyMismatch as exc:
+        raise InputError(f"--out {args.out} holds another study ({exc.difference}); use --force to discard it "
+                         "and start anew, or give a new --out") from None
     with executors.make(args.executor, args.workers, args.scheduler) as ex:
         progress = for_args(args, NAME)
         try:

@@ -116,7 +116,7 @@ class DaskExecutor(Executor):
         try:
             from distributed import Client, LocalCluster
         except ImportError:
-            raise InputError("--executor dask needs dask.distributed: pip install 'swimkit[study]' "
+            raise InputError("the dask executor needs dask.distributed: pip install 'swimkit[study]' "
                              "(or pip install 'dask[distributed]')") from None
         self.address = address
         self._cluster = None
@@ -130,7 +130,7 @@ class DaskExecutor(Executor):
             try:
                 self._client = Client(address, timeout=30)
             except (OSError, TimeoutError) as exc:
-                raise InputError(f"--scheduler {address}: cannot connect ({exc})") from None
+                raise InputError(f"dask scheduler {address}: cannot connect ({exc})") from None
             self.workers = len(self._client.scheduler_info().get("workers", {})) or 1
 
     def run(self, task, items):
@@ -168,24 +168,11 @@ class WorkerLost(RuntimeError):
     """The local process pool lost a worker: the run stops, what was done is kept."""
 
 
-def validate(name: str, workers: int | None = None, scheduler: str | None = None) -> None:
-    """An :class:`InputError` for options that do not go together (before anything starts)."""
-    if name not in EXECUTORS:
-        raise InputError(f"--executor must be one of {', '.join(EXECUTORS)}, got {name!r}")
-    if scheduler is not None and name != "dask":
-        raise InputError("--scheduler applies only to --executor dask")
-    if name == "serial" and workers not in (None, 1):
-        raise InputError("--workers applies only to --executor processes or dask")
-    if scheduler is not None and workers is not None:
-        raise InputError("--workers applies to a local dask cluster; with --scheduler the cluster's workers are used")
-    if scheduler is not None and not scheduler.startswith(("tcp://", "tls://", "inproc://", "ucx://", "ws://",
-                                                           "wss://")):
-        raise InputError(f"--scheduler must be an address like tcp://HOST:PORT, got {scheduler!r}")
-
-
 def make(name: str, workers: int | None = None, scheduler: str | None = None) -> Executor:
-    """The executor ``name`` (``serial``, ``processes`` or ``dask``), started."""
-    validate(name, workers, scheduler)
+    """The executor ``name`` (``serial``, ``processes`` or ``dask``), started (``scheduler``: the
+    address of an existing dask scheduler)."""
+    if name not in EXECUTORS:
+        raise InputError(f"executor must be one of {', '.join(EXECUTORS)}, got {name!r}")
     n = workers or os.cpu_count() or 1
     if name == "serial":
         return SerialExecutor()

@@ -95,6 +95,14 @@ def _chunks(shape: tuple[int, ...]) -> tuple[int, ...]:
     return tuple(reversed(chunks))
 
 
+class StudyMismatch(InputError):
+    """The store holds another study (``difference`` says what differs)."""
+
+    def __init__(self, path: Path, difference: str) -> None:
+        super().__init__(f"store {path} holds another study ({difference}); pass force=True to discard it")
+        self.difference = difference
+
+
 def _is_store(path: Path) -> bool:
     return (path / ".zattrs").is_file() and "swimkit_study" in json.loads((path / ".zattrs").read_text() or "{}")
 
@@ -133,13 +141,12 @@ class StudyStore:
         p = Path(path)
         if p.exists():
             if not p.is_dir() or not _is_store(p):
-                raise InputError(f"--out {p} exists and is not a swimkit study store; give a new path")
-            old = cls.open(p, "--out")
+                raise InputError(f"{p} exists and is not a swimkit study store; give a new path")
+            old = cls.open(p, "store")
             if old.spec.digest() == spec.digest():
                 return cls(p, spec), True
             if not force:
-                raise InputError(f"--out {p} holds another study ({_difference(old.spec, spec)}); use --force to "
-                                 "discard it and start anew, or give a new --out")
+                raise StudyMismatch(p, _difference(old.spec, spec))
             shutil.rmtree(p)
         cls._allocate(p, spec)
         return cls(p, spec), False
