@@ -154,9 +154,58 @@ def run_compliant(args, config, progress, desc: str):
     return result
 
 
-def run(args) -> int:
+def check(args) -> None:
+    """Refuse the options that do not apply (before any output is planned or work is done)."""
     opt.refuse_inapplicable(args, rules())
+
+
+def compute(args, progress):
+    """The run of ``args``: ``(record, result, config, summary)``; ``record`` is the ``--json``
+    object without the files (a ``--preset`` file's values applied here, once)."""
+    check(args)
     preset = opt.apply_preset(args, DEFAULT_COMPLIANCE)
+    kind = opt.compliance(args, DEFAULT_COMPLIANCE)
+    if kind == "rigid":
+        from ..experiments import prescribed
+
+        config = prescribed.PrescribedConfig(
+            swimmer=opt.swimmer(args), gait=opt.value(args, "gait"), amplitude_deg=opt.value(args, "amplitude"),
+            period_s=opt.value(args, "period"), cycles=opt.value(args, "cycles", 1),
+            area_method=opt.value(args, "area_method", "auto"), mass_kg=args.mass)
+        result = prescribed.run(config)
+        record, summary = result.to_dict(), prescribed.format_summary(result)
+    else:
+        from ..experiments import compliance
+
+        config = compliant_config(args, kind, (opt.value(args, "G"),), stiffness=args.stiffness)
+        result = run_compliant(args, config, progress, f"{kind} joints")
+        record, summary = compliance.single_record(result), compliance.format_summary(result)
+    if preset is not None:
+        record["preset"] = preset
+    return record, result, config, summary
+
+
+def record(args, progress=None) -> dict:
+    """The JSON object of ``swimkit simulate ARGS --json`` (keys in README.md), computed without
+    writing any file (the task of ``swimkit study``)."""
+    from .progress import Progress
+
+    return compute(args, Progress(NAME, enabled=False) if progress is None else progress)[0]
+
+
+def _rigid_trajectory(args, config):
+    """The prescribed shape integrated in time (the motion a --trial-out file records)."""
+    from ..dynamics import simulate
+    from ..gaits import CircleGait
+    from ..joints import RigidJoints
+
+    body, medium = config.swimmer.build()
+    return simulate(body, medium, RigidJoints(), CircleGait(math.radians(config.amplitude_deg), config.period_s),
+                    cycles=opt.value(args, "cycles", 7), steps_per_cycle=opt.value(args, "steps_per_cycle"))
+
+
+def run(args) -> int:
+    check(args)
     kind = opt.compliance(args, DEFAULT_COMPLIANCE)
     outputs = Outputs(args.force)
     commands_out = outputs.file(args.commands_out, "--commands-out", (".csv",)) if args.commands_out else None
@@ -164,38 +213,12 @@ def run(args) -> int:
     files = outputs.directory(args.out, "--out", FILES if kind != "rigid" else FILES[:1]) if args.out else []
     progress = for_args(args, NAME)
     with outputs:
-        if kind == "rigid":
-            from ..experiments import prescribed
-
-            config = prescribed.PrescribedConfig(
-                swimmer=opt.swimmer(args), gait=opt.value(args, "gait"), amplitude_deg=opt.value(args, "amplitude"),
-                period_s=opt.value(args, "period"), cycles=opt.value(args, "cycles", 1),
-                area_method=opt.value(args, "area_method", "auto"), mass_kg=args.mass)
-            result = prescribed.run(config)
-            record = result.to_dict()
-            summary = prescribed.format_summary(result)
-            if trial is not None:  # the prescribed shape integrated in time: the trial's motion
-                from ..dynamics import simulate
-                from ..gaits import CircleGait
-                from ..joints import RigidJoints
-
-                body, medium = config.swimmer.build()
-                traj = simulate(body, medium, RigidJoints(), CircleGait(math.radians(config.amplitude_deg),
-                                                                         config.period_s),
-                                cycles=opt.value(args, "cycles", 7), steps_per_cycle=opt.value(args, "steps_per_cycle"))
-                record["trial_out"] = write_trial_out(args, traj, trial, outputs)
-        else:
-            from ..experiments import compliance
-
-            G = opt.value(args, "G")
-            config = compliant_config(args, kind, (G,), stiffness=args.stiffness)
-            result = run_compliant(args, config, progress, f"{kind} joints")
-            record = compliance.single_record(result)
-            summary = compliance.format_summary(result)
-            if files:
-                result.to_netcdf(str(outputs.path(files[1])))
-            if trial is not None:
-                record["trial_out"] = write_trial_out(args, result.trajectory, trial, outputs)
+        record, result, config, summary = compute(args, progress)
+        if files and kind != "rigid":
+            result.to_netcdf(str(outputs.path(files[1])))
+        if trial is not None:
+            traj = _rigid_trajectory(args, config) if kind == "rigid" else result.trajectory
+            record["trial_out"] = write_trial_out(args, traj, trial, outputs)
         if commands_out is not None:
             from ..robot import robot_commands
 
@@ -203,8 +226,6 @@ def run(args) -> int:
             robot_commands(joints, config.command(), samples_per_cycle=config.steps_per_cycle).to_csv(
                 str(outputs.path(commands_out)))
             record["commands_out"] = str(commands_out)
-        if preset is not None:
-            record["preset"] = preset
         if files:
             record["files"] = [str(p) for p in files]
             emit_json(record, outputs.path(files[0]))
