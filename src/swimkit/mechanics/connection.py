@@ -8,6 +8,12 @@ directions: with ``n_directions`` directions ``u_k`` evenly spaced on a half cir
 gives the other half), ``A = (2 / n) sum_k xi(alpha, w u_k) u_k^T / w``. The distance from
 linearity is reported as ``sqrt(sum_k |xi_k - A u_k w|^2 / sum_k |xi_k|^2)`` with ``xi``
 measured in (BL/s, BL/s, rad/s).
+
+More than two joints (N of them): the directions are the half of the root system of B_N that
+:func:`spherical_design` gives (``e_i`` and ``(e_i +- e_j)/sqrt 2``, N^2 directions; with their
+opposites, by oddness, the whole root system). It is invariant under permuting and flipping the
+joints, and ``sum_k u_k u_k^T = N I``, so ``A = (1/N) sum_k xi(alpha, w u_k) u_k^T / w`` is the
+least-squares linear map over the design, exact for a linear medium.
 """
 
 from __future__ import annotations
@@ -57,9 +63,8 @@ def local_connection(body: Body, medium: Medium, alpha: np.ndarray, n_directions
     alpha : array (..., n_joints)
         Shapes, rad.
     n_directions : int
-        Shape-velocity directions on the half circle for the granular fit (>= 2 per joint
-        dimension; only used for nonlinear media and two joints, else the coordinate directions and
-        their diagonals are used).
+        Shape-velocity directions on the half circle for the granular fit of two joints (>= 2).
+        For more joints the fit uses :func:`spherical_design`.
     probe_speed : float
         Magnitude of the shape velocity used for the fit, rad/s.
     tol : float
@@ -93,28 +98,10 @@ def local_connection(body: Body, medium: Medium, alpha: np.ndarray, n_directions
         dirs = np.stack([np.cos(phi), np.sin(phi)], axis=1)
         weights = 2.0 / n_directions * np.ones(n_directions)
     else:
-        dirs = np.eye(nj)
-        weights = np.ones(nj)
-    nd = dirs.shape[0]
+        dirs = spherical_design(nj)
+        weights = np.full(dirs.shape[0], 1.0 / nj)
     unit = np.array([1.0 / body.body_length, 1.0 / body.body_length, 1.0])
-    if choose(engine, medium) == "compiled":
-        # one compiled call: the geometry once per shape, its nd probes on it, warm-started from a
-        # neighbouring shape of the grid; ``chunk`` bounds the generic engine's blocks only
-        prev, prev2, pieces = _neighbours(lead)
-        speed = float(np.max(np.abs(dirs * probe_speed))) * body.body_length
-        scale = residual_scale(body, medium, speed)
-        xi = probes(body.kernel_spec(), medium.kernel_spec(), flat, dirs * probe_speed, prev, prev2, pieces, scale,
-                    _settings(tol, None), f"body velocity in {getattr(medium, 'name', 'medium')}")
-        blocks = [(slice(0, nb), check_finite_result("body velocity", xi) / probe_speed)]
-    else:
-        blocks = []
-        per = max(1, chunk // nd)
-        for start in range(0, nb, per):
-            sl = slice(start, min(start + per, nb))
-            shapes = np.repeat(flat[sl], nd, axis=0)
-            ad = np.tile(dirs * probe_speed, (shapes.shape[0] // nd, 1))
-            xi = body_velocity_at(body, medium, shapes, ad, tol, engine).reshape(-1, nd, 3) / probe_speed
-            blocks.append((sl, xi))
+    blocks = [(slice(0, nb), probe_velocities(body, medium, alpha, dirs, probe_speed, tol, chunk, engine))]
     for sl, xi in blocks:
         Ablock = np.einsum("bdk,dj,d->bkj", xi, dirs, weights)
         A[sl] = Ablock
@@ -149,3 +136,52 @@ def _neighbours(lead: tuple) -> tuple[np.ndarray, np.ndarray, int]:
     prev = np.where(col > 0, idx - 1, idx - last)
     prev2 = np.where(col > 1, idx - 2, np.where(col == 0, idx - 2 * last, -1))
     return prev, np.where(prev2 >= 0, prev2, -1), max(1, -(-lines // _ROWS_PER_PIECE))
+
+
+def probe_velocities(body: Body, medium: Medium, alpha: np.ndarray, directions: np.ndarray,
+                     probe_speed: float = DEFAULT_PROBE_SPEED, tol: float = DEFAULT_TOL, chunk: int = 32768,
+                     engine: str = "auto") -> np.ndarray:
+    """Body velocities per unit shape speed, ``xi(alpha, w u_k) / w`` (M, D, 3), at the shapes
+    ``alpha`` (..., n_joints) (M of them, flattened) for the shape-velocity directions ``u_k``
+    (D, n_joints) at speed ``w = probe_speed`` rad/s, from the exact force balance.
+
+    The compiled engine solves every shape's D probes on one geometry, each warm-started from a
+    neighbouring shape of the grid (:func:`_neighbours`); ``chunk`` bounds the generic engine's
+    blocks only.
+    """
+    check_positive("probe_speed", probe_speed, "rad/s")
+    alpha = np.asarray(alpha, float)
+    nj = body.n_joints
+    lead = alpha.shape[:-1]
+    flat = alpha.reshape(-1, nj)
+    nb = flat.shape[0]
+    dirs = np.asarray(directions, float)
+    nd = dirs.shape[0]
+    if choose(engine, medium) == "compiled":
+        prev, prev2, pieces = _neighbours(lead)
+        speed = float(np.max(np.abs(dirs * probe_speed))) * body.body_length
+        scale = residual_scale(body, medium, speed)
+        xi = probes(body.kernel_spec(), medium.kernel_spec(), flat, dirs * probe_speed, prev, prev2, pieces, scale,
+                    _settings(tol, None), f"body velocity in {getattr(medium, 'name', 'medium')}")
+        return check_finite_result("body velocity", xi) / probe_speed
+    out = np.empty((nb, nd, 3))
+    per = max(1, chunk // nd)
+    for start in range(0, nb, per):
+        sl = slice(start, min(start + per, nb))
+        shapes = np.repeat(flat[sl], nd, axis=0)
+        ad = np.tile(dirs * probe_speed, (shapes.shape[0] // nd, 1))
+        out[sl] = body_velocity_at(body, medium, shapes, ad, tol, engine).reshape(-1, nd, 3) / probe_speed
+    return out
+
+
+def spherical_design(n_joints: int) -> np.ndarray:
+    """Shape-velocity directions (N^2, N) for the connection fit of ``N >= 2`` joints: ``e_i`` and
+    ``(e_i + e_j)/sqrt 2``, ``(e_i - e_j)/sqrt 2`` for ``i < j`` (half of the B_N root system; the
+    other half are their opposites). ``sum_k u_k u_k^T = N I``."""
+    check_int("n_joints", n_joints, 1)
+    eye = np.eye(n_joints)
+    out = [eye]
+    i, j = np.triu_indices(n_joints, 1)
+    if i.size:
+        out += [(eye[i] + eye[j]) / np.sqrt(2.0), (eye[i] - eye[j]) / np.sqrt(2.0)]
+    return np.concatenate(out, axis=0)

@@ -65,6 +65,10 @@ class ConnectionField:
         m.
     provenance : dict
         Parameters (body, medium, grid, frame), swimkit version (no time stamp).
+    frame_offset : array (n, n, 3) or None
+        For a field in optimal coordinates (:func:`swimkit.mechanics.frames.to_optimal_frame`):
+        the offset ``h(alpha) = (p_x m, p_y m, phi rad)`` of the optimal frame from the body's
+        base frame (``g_optimal = g_base h``); None for the body's own frames.
     """
 
     axis: np.ndarray
@@ -74,6 +78,12 @@ class ConnectionField:
     nonlinearity: np.ndarray
     body_length: float
     provenance: dict = field(default_factory=dict)
+    frame_offset: np.ndarray | None = None
+
+    @property
+    def frame(self) -> str:
+        """The body frame of the field (``"average"``, ``"middle"`` or ``"optimal"``)."""
+        return str(self.provenance.get("parameters", {}).get("frame", "unknown"))
 
     @property
     def total_curvature(self) -> np.ndarray:
@@ -109,7 +119,12 @@ class ConnectionField:
             "nonlinearity": (("alpha1", "alpha2"), self.nonlinearity,
                              {"units": "1", "long_name": "relative distance of xi(alpha_dot) from linear"}),
         }
-        attrs = {"body_length_m": bl, "frame": str(self.provenance.get("parameters", {}).get("frame", "unknown")),
+        if self.frame_offset is not None:
+            data["frame_offset"] = (("alpha1", "alpha2", "row"), self.frame_offset,
+                                    {"units": "m (x, y); rad (theta)",
+                                     "long_name": "offset h of the optimal frame from the base frame, "
+                                                  "g_optimal = g_base h"})
+        attrs = {"body_length_m": bl, "frame": self.frame,
                  "conventions": "xi = A(alpha) alpha_dot; curl = dA2/dalpha1 - dA1/dalpha2",
                  "provenance_json": json.dumps(self.provenance)}
         return xr.Dataset(data, coords=coords, attrs=attrs)
@@ -134,7 +149,8 @@ class ConnectionField:
         return cls(axis=ds["alpha1"].values, connection=ds["connection"].values, curl=ds["curl"].values,
                    bracket=ds["bracket"].values, nonlinearity=ds["nonlinearity"].values,
                    body_length=float(ds.attrs["body_length_m"]),
-                   provenance=json.loads(ds.attrs.get("provenance_json", "{}")))
+                   provenance=json.loads(ds.attrs.get("provenance_json", "{}")),
+                   frame_offset=ds["frame_offset"].values if "frame_offset" in ds else None)
 
     def plot(self, kind: str = "height", ax=None, **kwargs):
         """Draw the field: ``kind="height"`` (the forward height function, BL/rad^2 x100;
@@ -212,17 +228,35 @@ class _BicubicSpline:
         a = 1.0 - b
         return i, (a, b), ((a ** 3 - a) * h * h / 6.0, (b ** 3 - b) * h * h / 6.0)
 
-    def __call__(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    def _derivative_weights(self, x: np.ndarray):
+        """d/dx of the weights of :meth:`_weights`."""
+        ax = self.axis
+        i = np.clip(np.searchsorted(ax, x, side="right") - 1, 0, ax.size - 2)
+        h = ax[i + 1] - ax[i]
+        b = (x - ax[i]) / h
+        a = 1.0 - b
+        return (-1.0 / h, 1.0 / h), (-(3 * a * a - 1.0) * h / 6.0, (3 * b * b - 1.0) * h / 6.0)
+
+    def __call__(self, x: np.ndarray, y: np.ndarray, dx: int = 0, dy: int = 0) -> np.ndarray:
+        """Values (..., trailing) at points ``(x, y)``; ``dx = 1`` or ``dy = 1``: the first
+        derivative along that axis instead."""
         x, y = np.broadcast_arrays(np.asarray(x, float), np.asarray(y, float))
         i, ax_, cx = self._weights(x)
         j, ay, cy = self._weights(y)
+        if dx:
+            ax_, cx = self._derivative_weights(x)
+        if dy:
+            ay, cy = self._derivative_weights(y)
         V, Vxx, Vyy, Vxxyy = self.tables
+        extra = (None,) * (V.ndim - 2)
         out = 0.0
         for p in (0, 1):
             for q in (0, 1):
                 ii, jj = i + p, j + q
-                out = out + ((ax_[p] * ay[q])[..., None] * V[ii, jj] + (cx[p] * ay[q])[..., None] * Vxx[ii, jj]
-                             + (ax_[p] * cy[q])[..., None] * Vyy[ii, jj] + (cx[p] * cy[q])[..., None] * Vxxyy[ii, jj])
+                out = out + ((ax_[p] * ay[q])[(...,) + extra] * V[ii, jj]
+                             + (cx[p] * ay[q])[(...,) + extra] * Vxx[ii, jj]
+                             + (ax_[p] * cy[q])[(...,) + extra] * Vyy[ii, jj]
+                             + (cx[p] * cy[q])[(...,) + extra] * Vxxyy[ii, jj])
         return out
 
 
@@ -253,10 +287,17 @@ def compute_field(body: Body, medium: Medium, grid: ShapeGrid, progress=None, **
             A[rows], nonlin[rows] = part.matrix, part.nonlinearity
             progress(rows.stop, n)
         conn = Connection(A, nonlin)
-    A = conn.matrix
-    h = grid.axis[1] - grid.axis[0]
+    record = provenance(body=body, medium=medium, grid=grid, frame=body.frame, **connection_kwargs)
+    return field_from_connection(grid.axis, conn.matrix, conn.nonlinearity, body.body_length, record)
+
+
+def field_from_connection(axis: np.ndarray, A: np.ndarray, nonlinearity: np.ndarray, body_length: float,
+                          record: dict, frame_offset: np.ndarray | None = None) -> ConnectionField:
+    """The :class:`ConnectionField` of a connection ``A`` (n, n, 3, 2) on the grid ``axis``: the
+    curl by second-order differences on the grid and the Lie bracket."""
+    h = axis[1] - axis[0]
     dA2_d1 = np.gradient(A[..., :, 1], h, axis=0, edge_order=2)
     dA1_d2 = np.gradient(A[..., :, 0], h, axis=1, edge_order=2)
-    record = provenance(body=body, medium=medium, grid=grid, frame=body.frame, **connection_kwargs)
-    return ConnectionField(axis=grid.axis, connection=A, curl=dA2_d1 - dA1_d2, bracket=lie_bracket(A),
-                           nonlinearity=conn.nonlinearity, body_length=body.body_length, provenance=record)
+    return ConnectionField(axis=axis, connection=A, curl=dA2_d1 - dA1_d2, bracket=lie_bracket(A),
+                           nonlinearity=nonlinearity, body_length=body_length, provenance=record,
+                           frame_offset=frame_offset)
