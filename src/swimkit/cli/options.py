@@ -70,9 +70,10 @@ def add_medium_body(p: argparse.ArgumentParser) -> None:
     g.add_argument("--head", action=argparse.BooleanOptionalAction, default=True,
                    help="T-shaped head element of length = diameter (0.075 m) on link 1 (default: on, the "
                         "paper's robot)")
-    g.add_argument("--frame", choices=("average", "middle"), default=None,
-                   help="body frame: 'average' (the paper's weighted average of link positions and angles) or "
-                        "'middle' (middle link) (default: average)")
+    g.add_argument("--frame", choices=("average", "middle", "optimal"), default=None,
+                   help="body frame: 'average' (the paper's weighted average of link positions and angles), "
+                        "'middle' (middle link) or 'optimal' (minimum-perturbation coordinates on the shape grid, "
+                        "an offset from the average frame; docs/geometric_mechanics.md) (default: average)")
     g.add_argument("--link-length", type=LINK_LENGTH, default=None, metavar="M",
                    help=f"length of each of the 3 links, {_r(LINK_LENGTH)} (default 0.10; body length BL = 3 x this)")
     g.add_argument("--elements", type=ELEMENTS, default=None, metavar="N",

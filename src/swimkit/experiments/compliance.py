@@ -34,8 +34,10 @@ from ..joints import CableJoints, JointModel, LinearSpring, RigidJoints
 from ..joints.base import torque_scale
 from ..mechanics.displacement import area_integral
 from ..mechanics.fields import ConnectionField, ShapeGrid, compute_field
+from ..mechanics.frames import conjugate, offset_and_gradient_at, offset_at, transform_velocity
 from ..provenance import provenance
 from ..validation import check_int, check_nonnegative, check_positive
+from . import predictions
 from .swimmer import SwimmerConfig
 
 COMPLIANCE = ("rigid", "spring", "cable")
@@ -175,11 +177,23 @@ class CompliantRunResult:
     curl_prediction, total_curvature_prediction, velocity_prediction : array (B,)
         First-order predictions of the last cycle's forward displacement, BL.
     field : ConnectionField
-        The connection field used for the height-function predictions.
+        The connection field used for the height-function predictions (in the chosen frame: for
+        ``"optimal"`` it carries the frame offset).
     elapsed_s : float
         Wall time of :func:`run`, s (NaN for a result loaded from a file: files hold no timings).
     provenance : dict
         Config, body, medium, joints and frame, swimkit version (no time stamp).
+    direction_aware_prediction : array (B,) or None
+        The direction-aware prediction of the last cycle's emergent loop, BL (the line integral of
+        the direction grid of the exact body velocity, :mod:`swimkit.mechanics.directional`).
+    frame_predictions : tuple of dict or None
+        Per row, the predictions of the last cycle's loop in the base and the optimal frame
+        (:mod:`swimkit.experiments.predictions`), in BL; not stored in files.
+
+    With frame ``"optimal"`` the displacements per cycle are the simulated ones seen in the optimal
+    frame (each cycle's net motion conjugated by the frame offset at its start shape), and the
+    velocity line integral is that of the simulated body velocity transformed to that frame; the
+    trajectory itself stays in the average frame.
 
     The joint model, body, medium and command of the run are ``trajectory.joints``,
     ``trajectory.body``, ``trajectory.medium`` and ``trajectory.command``.
@@ -197,6 +211,8 @@ class CompliantRunResult:
     field: ConnectionField
     elapsed_s: float
     provenance: dict
+    direction_aware_prediction: np.ndarray | None = None
+    frame_predictions: tuple | None = None
 
     @property
     def joints(self) -> JointModel | None:
@@ -235,7 +251,9 @@ class CompliantRunResult:
                    curl_prediction=ds["height_function_prediction_bl"].values,
                    total_curvature_prediction=ds["total_curvature_prediction_bl"].values,
                    velocity_prediction=ds["velocity_line_integral_prediction_bl"].values, field=fld,
-                   elapsed_s=math.nan, provenance=json.loads(ds.attrs["provenance_json"]))
+                   elapsed_s=math.nan, provenance=json.loads(ds.attrs["provenance_json"]),
+                   direction_aware_prediction=(ds["direction_aware_prediction_bl"].values
+                                               if "direction_aware_prediction_bl" in ds else None))
 
     def plot(self, kind: str = "displacement", ax=None, **kwargs) -> list:
         """Draw one of the study's figures with :mod:`swimkit.plotting.compliance`:
@@ -282,6 +300,8 @@ class CompliantRunResult:
                 "height_function_prediction_bl": float(self.curl_prediction[i]),
                 "total_curvature_prediction_bl": float(self.total_curvature_prediction[i]),
                 "velocity_line_integral_prediction_bl": float(self.velocity_prediction[i]),
+                **({"direction_aware_prediction_bl": float(self.direction_aware_prediction[i])}
+                   if self.direction_aware_prediction is not None else {}),
                 "emergent_amplitude_deg": [float(a) for a in amp[i]],
                 "periodicity_error_deg": float(per[i]),
                 **{k: v for k, v in en.row(i).items() if k in ENERGY_KEYS or (k == "cost_of_transport" and v is not None)},
@@ -313,26 +333,48 @@ def run(config: CompliantRunConfig, progress=None) -> CompliantRunResult:
     nb = traj.alpha.shape[0]
     reach = float(np.max(np.abs(traj.alpha[:, traj.last_cycle()])))
     half = min(math.radians(175.0), reach + math.radians(8.0))
-    fld = compute_field(body, medium, ShapeGrid(config.grid_points, half))
+    grid = ShapeGrid(config.grid_points, half)
+    fields = predictions.frame_fields(body, medium, grid, (body.frame, "optimal"))
+    chosen = config.swimmer.frame
+    fld, directional = fields[chosen].field, fields[chosen].directional
     curl_fn = fld.interpolator("curl")
     tot_fn = fld.interpolator("total_curvature")
     curl_p = np.empty(nb)
     tot_p = np.empty(nb)
     vel_p = np.empty(nb)
+    dir_p = np.empty(nb)
     sl = traj.last_cycle()
     k = config.steps_per_cycle
+    bl = body.body_length
+    motion = traj.cycle_motion()  # (B, cycles, 3), the body's frame
+    starts = traj.alpha[:, ::k][:, :motion.shape[1]]  # shape at the start of each cycle
+    if chosen == "optimal":
+        motion = conjugate(motion, offset_at(fld, starts))
+        dx = motion[:, config.discard:, 0] / bl
+        mean, std = dx.mean(axis=1), dx.std(axis=1)
+    by_frame = []
     for i in range(nb):
         loop = emergent_loop(traj, i)
-        curl_p[i] = area_integral(curl_fn, loop, n_t=k, n_r=10)[0] / body.body_length
-        tot_p[i] = area_integral(tot_fn, loop, n_t=k, n_r=10)[0] / body.body_length
+        curl_p[i] = area_integral(curl_fn, loop, n_t=k, n_r=10)[0] / bl
+        tot_p[i] = area_integral(tot_fn, loop, n_t=k, n_r=10)[0] / bl
+        dir_p[i] = directional.line_integral(loop, k)[0] / bl
         xi = traj.xi[i, sl]
-        vel_p[i] = float(np.sum(0.5 * (xi[1:, 0] + xi[:-1, 0])) * (config.period / k)) / body.body_length
+        if chosen == "optimal":
+            a = traj.alpha[i, sl]
+            ad = np.gradient(a, config.period / k, axis=0)
+            off, grad = offset_and_gradient_at(fld, a)
+            xi = transform_velocity(xi, off, np.einsum("nkj,nj->nk", grad, ad))
+        vel_p[i] = float(np.sum(0.5 * (xi[1:, 0] + xi[:-1, 0])) * (config.period / k)) / bl
+        base_motion = traj.cycle_motion()[i, -1]
+        by_frame.append({name: predictions.loop_predictions(body, f, loop, base_motion, n_t=k, n_r=10,
+                                                            n_line=k).row(bl)
+                         for name, f in fields.items()})
     G = np.asarray(config.G_values, float) if config.compliance == "cable" else np.full(nb, np.nan)
-    record = provenance(config=config, body=body, medium=medium, joints=joints, frame=body.frame)
+    record = provenance(config=config, body=body, medium=medium, joints=joints, frame=chosen)
     return CompliantRunResult(config=config, G=G, trajectory=traj, displacement_mean=mean, displacement_std=std,
                               rotation=rot, curl_prediction=curl_p, total_curvature_prediction=tot_p,
                               velocity_prediction=vel_p, field=fld, elapsed_s=time.perf_counter() - start,
-                              provenance=record)
+                              provenance=record, direction_aware_prediction=dir_p, frame_predictions=tuple(by_frame))
 
 
 
@@ -357,6 +399,8 @@ TABLE_VARIABLES = {
                                       "length"),
     "velocity_line_integral_prediction_bl": ("1", "line integral of the exact body velocity over the last cycle / "
                                              "body length"),
+    "direction_aware_prediction_bl": ("1", "line integral over the emergent loop of the direction grid of the exact "
+                                      "body velocity (direction-aware first-order prediction) / body length"),
     "periodicity_error_deg": ("degree", "largest joint-angle difference between the last two cycles"),
     "work_per_cycle_j": ("J", "work done on the medium per cycle, mean over the kept cycles"),
     "actuator_work_per_cycle_j": ("J", "net work of the actuators per cycle, mean over the kept cycles"),
@@ -514,6 +558,8 @@ def single_record(result: CompliantRunResult, row: int = 0) -> dict:
         "height_function_prediction_bl": r["height_function_prediction_bl"],
         "total_curvature_prediction_bl": r["total_curvature_prediction_bl"],
         "velocity_line_integral_prediction_bl": r["velocity_line_integral_prediction_bl"],
+        "direction_aware_prediction_bl": r.get("direction_aware_prediction_bl"),
+        **({"predictions_by_frame": result.frame_predictions[row]} if result.frame_predictions is not None else {}),
         "rotation_per_cycle_rad": r["rotation_per_cycle_rad"],
         "periodicity_error_deg": _finite_or_none(r["periodicity_error_deg"]),
         **{k: r[k] for k in ENERGY_KEYS},
@@ -560,6 +606,8 @@ def format_summary(result: CompliantRunResult, row: int = 0) -> str:
         f"  height-function prediction (curl)       {d['height_function_prediction_bl']: .6f} BL",
         f"  total-curvature prediction              {d['total_curvature_prediction_bl']: .6f} BL",
         f"  line integral of exact xi               {d['velocity_line_integral_prediction_bl']: .6f} BL",
+        *([f"  direction-aware prediction (xi grid)    {d['direction_aware_prediction_bl']: .6f} BL"]
+          if d["direction_aware_prediction_bl"] is not None else []),
         f"  emergent amplitude                      {amp[0]:.1f}, {amp[1]:.1f} deg (commanded {cfg.amplitude_deg:g})",
         "  periodicity error (last two cycles)     " + ("n/a (one cycle)" if per is None else f"{per:.2e} deg"),
         f"  work into the medium per cycle          {d['work_per_cycle_j']:.4g} J (actuators {d['actuator_work_per_cycle_j']:.4g} J,"

@@ -26,7 +26,7 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -39,9 +39,14 @@ from ..geometry.body import Body
 from ..media.base import Medium
 from ..mechanics.displacement import (CycleDisplacement, area_integral, connection_function, cycle_displacement,
                                       exact_motion, line_integral)
+from ..mechanics.balance import balance
+from ..mechanics.directional import DEFAULT_DIRECTIONS
+from ..mechanics.displacement import magnus_step_velocities
 from ..mechanics.fields import ConnectionField, ShapeGrid, compute_field
+from ..mechanics.frames import offset_and_gradient_at, transform_velocity
 from ..provenance import provenance
 from ..validation import check_int, check_range
+from . import predictions
 from .swimmer import SwimmerConfig
 
 GAITS = ("circle",)
@@ -123,6 +128,8 @@ class PrescribedResult:
     elapsed_s: float
     provenance: dict
     energetics: CycleEnergetics | None = None
+    frame_predictions: dict | None = None
+    frame_grid: ShapeGrid | None = None
 
     def to_dict(self) -> dict:
         """The JSON record of ``swimkit simulate --json`` (keys documented in README.md)."""
@@ -139,6 +146,11 @@ class PrescribedResult:
             "total_lateral_displacement_bl": float(self.total_pose[1] / bl),
             "total_rotation_rad": float(self.total_pose[2]),
             "area_integral_method": self.area_integral_method,
+            **({"predictions_by_frame": {k: v.row(bl) for k, v in self.frame_predictions.items()},
+                "predictions_by_frame_grid": {"points": self.frame_grid.n,
+                                              "half_range_deg": math.degrees(self.frame_grid.half_range),
+                                              "directions": DEFAULT_DIRECTIONS}}
+               if self.frame_predictions is not None else {}),
             **(self.energetics.row(0) if self.energetics is not None else {}),
             "body_length_m": bl,
             "elapsed_s": self.elapsed_s,
@@ -191,25 +203,60 @@ def repeat_pose(pose: np.ndarray, cycles: int) -> np.ndarray:
     return total
 
 
+def velocity_integral_in_frame(body: Body, medium: Medium, gait: Gait, fld: ConnectionField) -> np.ndarray:
+    """``int xi' dt`` (3,) of the exact body velocity seen in the frame of ``fld`` (its
+    ``frame_offset`` from ``body``'s frame; :func:`swimkit.mechanics.frames.transform_velocity`),
+    at the Gauss points of :data:`N_STEPS` steps."""
+    tg, h = magnus_step_velocities(gait, N_STEPS)
+    a, ad = gait.shape(tg), gait.velocity(tg)
+    xi = balance(body, medium, a, ad).xi
+    off, grad = offset_and_gradient_at(fld, a)
+    return 0.5 * h * transform_velocity(xi, off, np.einsum("...kj,...j->...k", grad, ad)).sum(axis=(0, 1))
+
+
 def run(config: PrescribedConfig, field: ConnectionField | None = None) -> PrescribedResult:
-    """Simulate the prescribed gait; ``field`` (covering the gait) may be given for the grid method."""
+    """Simulate the prescribed gait; ``field`` (covering the gait, in the body's frame) may be given
+    for the grid method.
+
+    Beside the chosen frame's numbers, the predictions of every frame (:mod:`.predictions`) on the
+    grid of the ``grid`` method; with frame ``"optimal"`` the chosen frame's numbers are those
+    of the optimal frame (the body runs in the average frame)."""
     body, medium = config.swimmer.build()
     gait = config.build_gait()
     t0 = time.perf_counter()
     method = config.resolved_area_method
+    grid = gait_grid(gait, config.grid_points, config.grid_margin_deg)
     if method == "pointwise":
         disp = cycle_displacement(body, medium, gait, n_steps=N_STEPS, n_t=N_T, n_r=N_R)
         label = "pointwise (central differences of the connection at each quadrature point)"
     else:
         if field is None:
-            field = compute_field(body, medium, gait_grid(gait, config.grid_points, config.grid_margin_deg))
+            field = compute_field(body, medium, grid)
         disp = grid_displacement(body, medium, gait, field)
         label = grid_method_label(field)
+    frames = predictions.frame_fields(body, medium, ShapeGrid(grid.n, grid.half_range),
+                                      average=field if (field is not None and body.frame == "average"
+                                                        and np.allclose(field.axis, grid.axis)) else None)
+    exact_average = disp.exact if body.frame == "average" else exact_motion(predictions.base_body(body), medium,
+                                                                             gait, N_STEPS)[0][-1]
+    by_frame = predictions.by_frame(body, frames, gait, exact_average, n_t=N_T, n_r=N_R)
+    chosen = config.swimmer.frame
+    if chosen == "optimal":
+        p = by_frame["optimal"]
+        disp = CycleDisplacement(exact=p.exact, velocity_integral=velocity_integral_in_frame(
+            body, medium, gait, frames["optimal"].field), line_integral=p.line, curl_integral=p.curl,
+            total_curvature_integral=p.total_curvature, body_length=body.body_length, frame="optimal",
+            direction_aware=p.direction_aware)
+        label = grid_method_label(frames["optimal"].field) + ", optimal frame"
+    else:
+        disp = replace(disp, direction_aware=by_frame[chosen].direction_aware)
     energetics = gait_energetics(body, medium, gait, n_steps=N_STEPS, mass=config.mass_kg)
     elapsed = time.perf_counter() - t0
-    prov = provenance(body=body, medium=medium, gait=gait, frame=body.frame, area_integral_method=label)
+    prov = provenance(body=body, medium=medium, gait=gait, frame=chosen, area_integral_method=label,
+                      directional_directions=frames["average" if chosen == "optimal" else chosen].directional.phi.size)
     return PrescribedResult(config=config, displacement=disp, total_pose=repeat_pose(disp.exact, config.cycles),
-                            area_integral_method=label, elapsed_s=elapsed, provenance=prov, energetics=energetics)
+                            area_integral_method=label, elapsed_s=elapsed, provenance=prov, energetics=energetics,
+                            frame_predictions=by_frame, frame_grid=grid)
 
 
 def format_summary(result: PrescribedResult) -> str:
@@ -226,6 +273,7 @@ def format_summary(result: PrescribedResult) -> str:
         f"  total-curvature prediction             {d['total_curvature_prediction_bl']: .6f} BL",
         f"  line integral of A                     {d['line_integral_prediction_bl']: .6f} BL",
         f"  line integral of exact xi              {d['velocity_line_integral_prediction_bl']: .6f} BL",
+        f"  direction-aware prediction (xi grid)   {d['direction_aware_prediction_bl']: .6f} BL",
         f"  over {cfg.cycles} cycle(s): {d['total_displacement_bl']:.6f} BL forward, "
         f"{d['total_lateral_displacement_bl']:.2e} BL lateral, {d['total_rotation_rad']:.2e} rad",
         f"  work into the medium per cycle         {d['work_per_cycle_j']:.4g} J (positive actuator work "

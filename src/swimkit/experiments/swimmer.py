@@ -16,6 +16,7 @@ from ..media.base import Medium
 from ..validation import check_int, check_positive
 
 MEDIA = ("viscous", "granular")
+FRAMES = ("average", "middle", "optimal")
 
 
 @dataclass(frozen=True)
@@ -33,8 +34,11 @@ class SwimmerConfig:
         Viscous only: tangential drag coefficient ``c_par``, N s/m^2; ``None`` keeps 1.
     head : bool
         T head on link 1 (the paper's robot has it).
-    frame : {"average", "middle"}
-        Body frame of body velocities and height functions.
+    frame : {"average", "middle", "optimal"}
+        Body frame of body velocities and height functions. ``"optimal"``: the minimum-perturbation
+        coordinates of :mod:`swimkit.mechanics.frames`, a shape-dependent offset from the average
+        frame computed on each experiment's shape grid; the body itself (simulations, the
+        trajectory files) then runs in the average frame (:attr:`body_frame`).
     link_length : float
         Length of each of the 3 links, m.
     diameter : float
@@ -62,9 +66,17 @@ class SwimmerConfig:
             check_positive("drag_ratio", self.drag_ratio)
         if self.drag_coefficient is not None:
             check_positive("drag_coefficient", self.drag_coefficient, "N s/m^2")
+        if self.frame not in FRAMES:
+            raise InputError(f"frame must be one of {FRAMES}, got {self.frame!r}", "frame")
         check_positive("link_length", self.link_length, "m")
         check_positive("diameter", self.diameter, "m")
         check_int("elements_per_link", self.elements_per_link, 1, 10000)
+
+    @property
+    def body_frame(self) -> str:
+        """The frame the :class:`Body` is built with: ``frame``, or ``"average"`` (the base of the
+        optimal frame) for ``"optimal"``."""
+        return "average" if self.frame == "optimal" else self.frame
 
     def with_medium(self, medium: str) -> "SwimmerConfig":
         """The same body in another medium (viscous-only options dropped for granular)."""
@@ -75,7 +87,7 @@ class SwimmerConfig:
     def build_body(self) -> Body:
         """The :class:`~swimkit.geometry.body.Body` (3 links)."""
         return Body(n_links=3, link_length=self.link_length, diameter=self.diameter, head=self.head,
-                    elements_per_link=self.elements_per_link, frame=self.frame)
+                    elements_per_link=self.elements_per_link, frame=self.body_frame)
 
     def build_medium(self) -> Medium:
         """The :class:`~swimkit.media.base.Medium`."""

@@ -86,6 +86,9 @@ class CycleDisplacement:
         m, for conversion to BL.
     frame : str
         Body frame used.
+    direction_aware : array (3,) or None
+        The direction-aware prediction: ``int xi dt`` from the direction grid of the exact body
+        velocity (:class:`~swimkit.mechanics.directional.DirectionalField`), None if not computed.
     """
 
     exact: np.ndarray
@@ -95,6 +98,7 @@ class CycleDisplacement:
     total_curvature_integral: np.ndarray
     body_length: float
     frame: str
+    direction_aware: np.ndarray | None = None
 
     def summary(self) -> dict:
         """The forward (x) components in BL and the rotation in rad, as a flat dict."""
@@ -108,6 +112,8 @@ class CycleDisplacement:
             "total_curvature_prediction_bl": float(self.total_curvature_integral[0] / bl),
             "line_integral_prediction_bl": float(self.line_integral[0] / bl),
             "velocity_line_integral_prediction_bl": float(self.velocity_integral[0] / bl),
+            **({"direction_aware_prediction_bl": float(self.direction_aware[0] / bl)}
+               if self.direction_aware is not None else {}),
             "frame": self.frame,
         }
 

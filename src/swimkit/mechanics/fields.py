@@ -165,6 +165,22 @@ class ConnectionField:
             return [plot_connection(self, kind, ax=ax, **kwargs)]
         raise InputError(f"kind must be one of {['height', 'total_curvature', *ROWS]}, got {kind!r}")
 
+    def connection_interpolator(self):
+        """``alpha (..., 2) -> A (..., 3, 2)`` by bicubic splines of the connection (the spline of
+        :meth:`interpolator`), for line integrals of gaits inside the grid."""
+        n = self.axis.size
+        spline = _BicubicSpline(self.axis, self.connection.reshape(n, n, 6))
+        hi = self.axis[-1]
+
+        def evaluate(alpha: np.ndarray) -> np.ndarray:
+            alpha = np.asarray(alpha, float)
+            if np.any(np.abs(alpha) > hi + 1e-12):
+                raise InputError(f"gait leaves the grid of the field (peak |alpha| {np.max(np.abs(alpha)):.4g} rad, "
+                                 f"grid +-{hi:.4g} rad)")
+            return spline(alpha[..., 0], alpha[..., 1]).reshape(alpha.shape[:-1] + (3, 2))
+
+        return evaluate
+
     def interpolator(self, quantity: str = "curl"):
         """``alpha (..., 2) -> values (..., 3)`` by bicubic splines of ``curl``, ``total_curvature``
         or ``bracket`` on the grid (for area integrals of gaits inside the grid): the interpolating

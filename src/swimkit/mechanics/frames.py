@@ -172,5 +172,16 @@ def offset_at(field: ConnectionField, alpha: np.ndarray) -> np.ndarray:
     return _BicubicSpline(field.axis, field.frame_offset)(alpha[..., 0], alpha[..., 1])
 
 
-__all__ = ["transform_velocity", "transform_connection", "conjugate", "optimal_frame_offset", "field_in_frame",
+def offset_and_gradient_at(field: ConnectionField, alpha: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The frame offset (..., 3) and its gradient ``dh/dalpha`` (..., 3, 2) at shapes ``alpha``
+    (bicubic spline and its derivatives; zeros for a field in its body's own frame)."""
+    alpha = np.asarray(alpha, float)
+    if field.frame_offset is None:
+        return np.zeros(alpha.shape[:-1] + (3,)), np.zeros(alpha.shape[:-1] + (3, 2))
+    spline = _BicubicSpline(field.axis, field.frame_offset)
+    x, y = alpha[..., 0], alpha[..., 1]
+    return spline(x, y), np.stack([spline(x, y, dx=1), spline(x, y, dy=1)], axis=-1)
+
+
+__all__ = ["offset_and_gradient_at", "transform_velocity", "transform_connection", "conjugate", "optimal_frame_offset", "field_in_frame",
            "to_optimal_frame", "offset_at", "grid_gradient"]

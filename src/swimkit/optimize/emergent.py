@@ -44,6 +44,7 @@ from ..gaits.base import Gait
 from ..geometry.body import Body
 from ..media.base import Medium
 from ..mechanics.balance import balance
+from ..mechanics.directional import compute_directional_field
 from ..mechanics.displacement import integrate_magnus, magnus_step_velocities
 from ..mechanics.fields import ConnectionField, ShapeGrid, compute_field
 from ..provenance import provenance
@@ -51,6 +52,10 @@ from ..validation import check_int, check_positive, check_range
 
 
 OBJECTIVES = ("displacement", "efficiency")
+#: The first-order model of stage 1: "auto" (direction-aware in nonlinear media, the linearised
+#: connection in linear ones), "linearised" (the height function's connection) or "direction-aware"
+#: (the grid of the exact body velocity over shape and direction of shape velocity).
+FAST_OBJECTIVES = ("auto", "linearised", "direction-aware")
 #: Directions of the shape velocity (half circle) at which the dissipation is sampled, and the
 #: order of its Fourier fit in 2 phi.
 _DISSIPATION_DIRECTIONS = 8
@@ -86,6 +91,11 @@ class EmergentProblem:
     objective : {"displacement", "efficiency"}
         Maximise the forward displacement per cycle, or the displacement per work into the
         medium (see the module docstring).
+    fast_objective : {"auto", "linearised", "direction-aware"}
+        First-order model of stage 1 (:data:`FAST_OBJECTIVES`; ``auto``: direction-aware in
+        rate-independent media, linearised in linear ones, where the two are equal).
+    directions : int
+        Directions of the shape velocity on the half circle of the direction-aware grid.
     """
 
     joint_limit: float = math.radians(75.0)
@@ -99,8 +109,14 @@ class EmergentProblem:
     refine: bool = True
     refine_iterations: int = 25
     objective: str = "displacement"
+    fast_objective: str = "auto"
+    directions: int = 24
 
     def __post_init__(self) -> None:
+        if self.fast_objective not in FAST_OBJECTIVES:
+            raise InputError(f"fast_objective must be one of {FAST_OBJECTIVES}, got {self.fast_objective!r}",
+                             "fast_objective")
+        check_int("directions", self.directions, 4, 720)
         if self.objective not in OBJECTIVES:
             raise InputError(f"objective must be one of {OBJECTIVES}, got {self.objective!r}", "objective")
         check_range("joint_limit", self.joint_limit, 0.0, math.pi, "rad", low_open=True)
@@ -112,6 +128,12 @@ class EmergentProblem:
         check_positive("rotation_tol", self.rotation_tol, "rad")
         check_int("starts", self.starts, 1, 100)
         check_int("refine_iterations", self.refine_iterations, 1, 1000)
+
+    def fast_model(self, medium: Medium) -> str:
+        """``"linearised"`` or ``"direction-aware"``: the stage-1 model for ``medium``."""
+        if self.fast_objective != "auto":
+            return self.fast_objective
+        return "linearised" if medium.is_linear else "direction-aware"
 
 
 @dataclass(frozen=True)
@@ -150,6 +172,11 @@ class EmergentOptimum:
     field : ConnectionField
     elapsed_s : float
     provenance : dict
+    fast_objective : str
+        The stage-1 model used (``"linearised"`` or ``"direction-aware"``); ``first_order_bl`` of
+        the scores is that model's prediction.
+    stage1_elapsed_s : float
+        Wall time up to the end of stage 1 (fields and the SLSQP runs), s.
     """
 
     gait: FourierGait
@@ -162,6 +189,8 @@ class EmergentOptimum:
     field: ConnectionField
     elapsed_s: float
     provenance: dict = field(default_factory=dict)
+    fast_objective: str = "linearised"
+    stage1_elapsed_s: float = float("nan")
 
 
 class _SplineConnection:
@@ -336,6 +365,9 @@ def optimize_emergent_gait(body: Body, medium: Medium, problem: EmergentProblem 
     if fld.axis[-1] < lim:
         raise InputError("the connection field does not cover the joint box")
     conn = _SplineConnection(fld)
+    model = problem.fast_model(medium)
+    directional = (compute_directional_field(body, medium, ShapeGrid(fld.axis.size, float(fld.axis[-1])),
+                                             problem.directions) if model == "direction-aware" else None)
     p, n, T = problem.order, problem.n_samples, problem.period
     B, dB = _basis(p, n, T)
     nx = 2 * (2 * p + 1)
@@ -355,11 +387,17 @@ def optimize_emergent_gait(body: Body, medium: Medium, problem: EmergentProblem 
 
     def first_order(x):
         a, ad = shapes(x)
+        if directional is not None:
+            return directional.body_velocity(a, ad).sum(axis=0) * dt
         A = conn.value(a)  # (n, 3, 2)
         return np.einsum("nkj,nj->k", A, ad) * dt
 
     def first_order_grad(x):
         a, ad = shapes(x)
+        if directional is not None:
+            # d/dx_{i,l} of sum_n xi_k(alpha_n, ad_n) = sum_n [dxi_k/dalpha_i B_nl + dxi_k/dad_i dB_nl]
+            _, d_alpha, d_dot = directional.body_velocity_and_derivatives(a, ad)
+            return ((np.einsum("nki,nl->kil", d_alpha, B) + np.einsum("nki,nl->kil", d_dot, dB)) * dt).reshape(3, nx)
         A = conn.value(a)
         dA = conn.derivative(a)  # (n, 3, 2, 2): dA_kj/dalpha_m
         # d/dx_{i,l} of sum_n A_kj(alpha_n) ad_nj = sum_n [dA_kj/dalpha_i ad_nj B_nl + A_ki dB_nl]
@@ -410,6 +448,7 @@ def optimize_emergent_gait(body: Body, medium: Medium, problem: EmergentProblem 
     if not good:
         raise ConvergenceError("emergent-gait optimisation: no starting loop reached a feasible optimum "
                                f"({[r.message for r, _ in results]})")
+    stage1_elapsed = time.perf_counter() - start
     start_scores = [float(-r.fun) if ok else float("nan") for r, ok in results]
     best = results[min(good)[1]][0].x
 
@@ -461,10 +500,13 @@ def optimize_emergent_gait(body: Body, medium: Medium, problem: EmergentProblem 
     # first order for the comparisons: line integral with the same splines
     def fo(g):
         t, a, ad = g.sample(4 * n)
+        if directional is not None:
+            return float(directional.body_velocity(a, ad).sum(axis=0)[0] * (T / (4 * n)) / bl)
         return float(np.einsum("nkj,nj->k", conn.value(a), ad)[0] * (T / (4 * n)) / bl)
     circ = GaitScore(float(ex[0, 0] / bl), float(ex[0, 2]), fo(circle), float(w_cs[0]))
     square = GaitScore(float(ex[1, 0] / bl), float(ex[1, 2]), fo(sq), float(w_cs[1]))
     attrs = provenance(body=body, medium=medium, problem=problem, frame=body.frame)
     return EmergentOptimum(gait=gait, score=final, stage1_score=stage1, start_scores=start_scores, circle=circ,
                            square=square, max_abs_alpha=gait.max_abs_angle(), field=fld,
-                           elapsed_s=time.perf_counter() - start, provenance=attrs)
+                           elapsed_s=time.perf_counter() - start, provenance=attrs, fast_objective=model,
+                           stage1_elapsed_s=stage1_elapsed)
