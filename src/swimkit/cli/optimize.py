@@ -40,6 +40,11 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     g.add_argument("--iterations", type=ITERATIONS, default=15, metavar="N",
                    help=f"learning iterations of the command synthesis (cable), a count {range_text(ITERATIONS)} "
                         "(default 15)")
+    g.add_argument("--fast-objective", choices=("auto", "linearised", "direction-aware"), default="auto",
+                   help="first-order model of the fast stage: the grid of the exact body velocity over shape and "
+                        "direction of shape velocity (direction-aware), or the linearised connection of the height "
+                        "function (default auto: direction-aware in granular media, linearised in viscous ones, "
+                        "where they are equal)")
     g.add_argument("--no-refine", action="store_true",
                    help="skip the exact-displacement refinement of the height-function optimum")
     g.add_argument("--end-to-end", action="store_true",
@@ -64,7 +69,7 @@ def run(args) -> int:
     stops = opt.joint_limit_deg(args)
     problem = EmergentProblem(joint_limit=math.radians(box), order=args.order, period=opt.value(args, "period"),
                               grid_points=opt.value(args, "prediction_grid"), refine=not args.no_refine,
-                              refine_iterations=15, objective=args.objective)
+                              refine_iterations=15, objective=args.objective, fast_objective=args.fast_objective)
     steps = opt.value(args, "steps_per_cycle")
     config = optimize_run.OptimizeConfig(
         swimmer=opt.swimmer(args), compliance=kind, G=opt.value(args, "G"), stiffness=args.stiffness,

@@ -14,6 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from ..mechanics.fields import ConnectionField, ShapeGrid, compute_field
+from ..mechanics.frames import to_optimal_frame
 from ..validation import check_int, check_range
 from .swimmer import SwimmerConfig
 
@@ -98,6 +99,8 @@ def run(config: FieldFigureConfig, progress=None) -> FieldFigureResult:
     body, medium = config.swimmer.build()
     t0 = time.perf_counter()
     fld = compute_field(body, medium, config.shape_grid(), progress=progress)
+    if config.swimmer.frame == "optimal":  # the minimum-perturbation frame on this grid, offset stored in the field
+        fld = to_optimal_frame(fld)
     return FieldFigureResult(config=config, field=fld, elapsed_s=time.perf_counter() - t0)
 
 

@@ -80,6 +80,12 @@ class OptimizeResult:
             "optimal_displacement_per_cycle_bl": o.score.exact_bl,
             "optimal_first_order_displacement_per_cycle_bl": o.score.first_order_bl,
             "optimal_rotation_per_cycle_rad": o.score.rotation_rad,
+            "fast_objective": o.fast_objective,
+            **({"optimal_direction_aware_prediction_bl": o.score.first_order_bl}
+               if o.fast_objective == "direction-aware" else {}),
+            "stage1_displacement_per_cycle_bl": o.stage1_score.exact_bl,
+            "stage1_first_order_displacement_per_cycle_bl": o.stage1_score.first_order_bl,
+            "stage1_elapsed_s": o.stage1_elapsed_s,
             "command_displacement_per_cycle_bl": float(s.displacement_mean[0]),
             "command_displacement_per_cycle_std_bl": float(s.displacement_std[0]),
             "command_rotation_per_cycle_rad": float(s.rotation[0]),

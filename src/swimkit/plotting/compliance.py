@@ -88,9 +88,13 @@ def plot_displacement_vs_G(result, ax=None):
     axis_name, G = sweep_axis(result)
     artists = [ax.errorbar(G, result.displacement_mean, yerr=result.displacement_std, fmt="o-", color="tab:blue",
                            label="RFT simulation", ms=4)]
-    artists += ax.plot(G, result.curl_prediction, "s--", color="tab:red", label="height function (curl)", ms=4)
+    artists += ax.plot(G, result.curl_prediction, "s--", color="tab:red", label="height function (curl, linearised)",
+                       ms=4)
     artists += ax.plot(G, result.total_curvature_prediction, "^:", color="tab:purple", label="total curvature", ms=4)
     artists += ax.plot(G, result.velocity_prediction, "x:", color="tab:gray", label="line integral of exact xi", ms=5)
+    if getattr(result, "direction_aware_prediction", None) is not None:
+        artists += ax.plot(G, result.direction_aware_prediction, "d-.", color="tab:green", label="direction-aware",
+                           ms=4)
     ax.axhline(0, color="k", lw=0.6)
     ax.set_xlabel("generalized compliance G" if axis_name == "G" else "series spring stiffness (N m/rad)")
     ax.set_ylabel("displacement per cycle (BL)")

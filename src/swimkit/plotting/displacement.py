@@ -8,7 +8,7 @@ from .fields import save  # noqa: F401  (re-exported for experiments)
 
 SERIES = (
     ("displacement_per_cycle_bl", "exact (SE(2))", "k", "o-"),
-    ("height_function_prediction_bl", "height function (curl)", "tab:red", "s--"),
+    ("height_function_prediction_bl", "height function (curl, linearised)", "tab:red", "s--"),
     ("total_curvature_prediction_bl", "total curvature", "tab:purple", "^--"),
     ("velocity_line_integral_prediction_bl", "line integral of exact xi", "tab:blue", "x:"),
 )

@@ -109,6 +109,8 @@ def plot_height(fld: ConnectionField, ax=None, quantity: str = "curl", scale: fl
         ax.legend(handles=[line], loc="lower right", fontsize=7, framealpha=0.8)
     _decorate(ax, fld)
     name = "forward height function" if quantity == "curl" else "forward total curvature"
+    if float(np.max(fld.nonlinearity)) > 0.0:  # the least-squares linear fit of a nonlinear map
+        name += " (linearised)"
     ax.set_title(name, fontsize=10)
     if colorbar:
         factor = f" x{scale:g}" if scale != 1 else ""
