@@ -32,6 +32,15 @@ def test_optimum_stays_inside_the_joint_box(optima, name):
     assert np.all(peak > 0.9 * LIMIT)  # it uses the box
 
 
+def test_direction_aware_stage_one_lands_near_the_refined_optimum(optima):
+    # The direction-aware fast objective is the first-order displacement of the true map, so its
+    # optimum is nearly the exact one: measured (21 x 21 grid, order 3) 0.2386 exact against the
+    # refined 0.2454, where the linearised stage 1 lands at 0.2124.
+    o = optima["granular"]
+    assert o.stage1_score.exact_bl > 0.95 * o.score.exact_bl
+    assert o.score.first_order_bl == pytest.approx(o.score.exact_bl, rel=0.06)
+
+
 @pytest.mark.parametrize("name", ["viscous", "granular"])
 def test_optimum_beats_circle_and_square_filling_the_box(optima, name):
     o = optima[name]
@@ -48,7 +57,14 @@ def test_optimum_beats_circle_and_square_filling_the_box(optima, name):
 def test_starting_guesses_reach_the_same_optimum(optima, name):
     s = np.array(optima[name].start_scores)
     assert np.all(np.isfinite(s))
-    assert np.max(s) - np.min(s) < 2e-3 * np.max(s)
+    if name == "viscous":
+        assert np.max(s) - np.min(s) < 2e-3 * np.max(s)
+    else:
+        # the direction-aware objective of granular media (the exact, not linear, body velocity)
+        # has more than one local optimum: measured, 2 of 3 starts reach 0.2522 BL/cycle, one
+        # stops at 0.2073; the best is kept
+        assert optima[name].fast_objective == "direction-aware"
+        assert np.sum(s > (1 - 2e-3) * np.max(s)) >= 2
 
 
 def test_spring_command_by_inverse_dynamics_realises_the_optimum(optima):

@@ -188,7 +188,7 @@ class CompliantRunResult:
         the direction grid of the exact body velocity, :mod:`swimkit.mechanics.directional`).
     frame_predictions : tuple of dict or None
         Per row, the predictions of the last cycle's loop in the base and the optimal frame
-        (:mod:`swimkit.experiments.predictions`), in BL; not stored in files.
+        (:mod:`swimkit.experiments.predictions`), in BL (a JSON attribute of the file).
 
     With frame ``"optimal"`` the displacements per cycle are the simulated ones seen in the optimal
     frame (each cycle's net motion conjugated by the frame offset at its start shape), and the
@@ -253,7 +253,9 @@ class CompliantRunResult:
                    velocity_prediction=ds["velocity_line_integral_prediction_bl"].values, field=fld,
                    elapsed_s=math.nan, provenance=json.loads(ds.attrs["provenance_json"]),
                    direction_aware_prediction=(ds["direction_aware_prediction_bl"].values
-                                               if "direction_aware_prediction_bl" in ds else None))
+                                               if "direction_aware_prediction_bl" in ds else None),
+                   frame_predictions=(tuple(json.loads(ds.attrs["frame_predictions_json"]))
+                                      if "frame_predictions_json" in ds.attrs else None))
 
     def plot(self, kind: str = "displacement", ax=None, **kwargs) -> list:
         """Draw one of the study's figures with :mod:`swimkit.plotting.compliance`:
@@ -451,6 +453,8 @@ def to_dataset(result: CompliantRunResult):
                      "parameters_json": json.dumps(_plain_json(run_parameters(result))),
                      "provenance_json": json.dumps(result.provenance, default=str),
                      "config_json": to_json(result.config)})
+    if result.frame_predictions is not None:
+        ds.attrs["frame_predictions_json"] = json.dumps(list(result.frame_predictions))
     return ds
 
 

@@ -488,10 +488,11 @@ def optimize_emergent_gait(body: Body, medium: Medium, problem: EmergentProblem 
             if abs(val[2]) <= problem.rotation_tol * 1.01 and obj >= best_val:
                 x_opt, best_val = cand, obj
     # The box holds at the sampled instants; between them the loop may poke out by a hair. Scale
-    # the loop about the origin so it stays inside at 8192 instants (a loss of ~1e-4 relative).
-    peak = float(np.max(_to_gait(x_opt, p, T).max_abs_angle(8192)))
-    if peak > lim:
-        x_opt = x_opt * (lim / peak)
+    # the loop about the origin so it stays inside at 16384 instants with a margin of 1e-6
+    # relative (a loss of ~1e-4 relative at most).
+    peak = float(np.max(_to_gait(x_opt, p, T).max_abs_angle(16384)))
+    if peak > lim * (1.0 - 1e-6):
+        x_opt = x_opt * (lim * (1.0 - 1e-6) / peak)
     gait = _to_gait(x_opt, p, T)
     final = score(x_opt)
     circle = CircleGait(amplitude=lim, period=T)
