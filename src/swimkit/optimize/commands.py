@@ -394,9 +394,27 @@ def optimize_command_end_to_end(body: Body, medium: Medium, joints: JointModel, 
     # Verify together, per row: the optimiser's last iterate, the best correction inside the box
     # it evaluated, and the starting command; keep the best one inside the box.
     X = np.concatenate([res.x.reshape(nb, nx), best["x"], np.zeros((nb, nx))])
+    try:
+        tr = simulate(body, medium, joints.take(np.tile(np.arange(nb), 3)), commands_for(X), cycles=verify_cycles,
+                      steps_per_cycle=n, alpha0=np.tile(alpha0, (3, 1)))
+    except ConvergenceError:
+        # a candidate in an infeasible region of command space (see the docstring): verify the
+        # candidates one by one and keep those that simulate; none for a row is an error
+        ok_rows = []
+        for r in range(3 * nb):
+            try:
+                simulate(body, medium, joints.take(np.array([r % nb])), commands_for(X[r:r + 1]), cycles=1,
+                         steps_per_cycle=n, alpha0=alpha0[r % nb:r % nb + 1])
+                ok_rows.append(r)
+            except ConvergenceError:
+                pass
+        if any(not any(r % nb == i for r in ok_rows) for i in range(nb)):
+            raise
+        # rows that fail are replaced by a row of the same batch row that simulates
+        X = np.stack([X[r] if r in ok_rows else X[next(q for q in ok_rows if q % nb == r % nb)] for r in range(3 * nb)])
+        tr = simulate(body, medium, joints.take(np.tile(np.arange(nb), 3)), commands_for(X), cycles=verify_cycles,
+                      steps_per_cycle=n, alpha0=np.tile(alpha0, (3, 1)))
     cmds = commands_for(X)
-    tr = simulate(body, medium, joints.take(np.tile(np.arange(nb), 3)), cmds, cycles=verify_cycles,
-                  steps_per_cycle=n, alpha0=np.tile(alpha0, (3, 1)))
     counter["sims"] += 1
     sl = tr.last_cycle()
     disp = tr.displacement_per_cycle(verify_discard)[0]
