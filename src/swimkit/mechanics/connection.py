@@ -18,11 +18,12 @@ least-squares linear map over the design, exact for a linear medium.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
 from ..engine import DEFAULT_SETTINGS, choose
+from ..errors import ConvergenceError
 from ..engine.compiled import connection_probes as probes
 from ..engine.compiled import linear_connection
 from ..geometry.body import Body
@@ -161,9 +162,21 @@ def probe_velocities(body: Body, medium: Medium, alpha: np.ndarray, directions: 
         prev, prev2, pieces = _neighbours(lead)
         speed = float(np.max(np.abs(dirs * probe_speed))) * body.body_length
         scale = residual_scale(body, medium, speed)
-        xi = probes(body.kernel_spec(), medium.kernel_spec(), flat, dirs * probe_speed, prev, prev2, pieces, scale,
-                    _settings(tol, None), f"body velocity in {getattr(medium, 'name', 'medium')}")
-        return check_finite_result("body velocity", xi) / probe_speed
+        try:
+            xi = probes(body.kernel_spec(), medium.kernel_spec(), flat, dirs * probe_speed, prev, prev2, pieces,
+                        scale, _settings(tol, None), f"body velocity in {getattr(medium, 'name', 'medium')}")
+            return check_finite_result("body velocity", xi) / probe_speed
+        except ConvergenceError:
+            # a warm start from a neighbouring shape can lead Newton astray at a sharp turn of the
+            # granular map (seen on coarse bodies, 4 elements per link): solve every state again,
+            # each from the solver's own start and with 10 times the iterations (the same
+            # equations to the same tolerance; a state that fails again raises)
+            retry = _settings(tol, None)
+            retry = replace(retry, max_iter=min(10000, 10 * retry.max_iter))
+            shapes = np.repeat(flat, nd, axis=0)
+            ad = np.tile(dirs * probe_speed, (nb, 1))
+            return body_velocity_at(body, medium, shapes, ad, engine=engine, settings=retry).reshape(nb, nd, 3) \
+                / probe_speed
     out = np.empty((nb, nd, 3))
     per = max(1, chunk // nd)
     for start in range(0, nb, per):
