@@ -3,7 +3,9 @@
 Usage: python benchmarks/measure_obstacles.py OPT_DIR [N_OPT] [N_CIRCLE]
 OPT_DIR holds G<value>/command.csv written by `swimkit optimize --medium granular --G <value> --out`.
 Prints one JSON line per (command, G) with the probabilities for the model's 10-cycle window and
-for the auto window (twice the free crossing time), from the same trajectories.
+for the auto window (twice the free crossing time), from the same trajectories. Joint stops at
+75 deg (ObstacleConfig's default); the optimised command runs through the cable scheme it was
+synthesised for (cable_reference = its target gait).
 """
 
 import json
@@ -39,6 +41,7 @@ def main():
             if name == "optimised":
                 tag = f"{G:g}"
                 kw["command"] = ob.read_command_csv(opt_dir / f"G{tag}" / "command.csv")
+                kw["cable_reference"] = ob.read_command_target(opt_dir / f"G{tag}" / "command.csv")
             cfg = ob.ObstacleConfig(G=G, window_cycles=None, **kw)
             t0 = time.perf_counter()
             res = ob.run_trials(cfg, n_opt if name == "optimised" else n_circ)

@@ -60,10 +60,9 @@ SATURATION_FRACTION = 0.2
 OUTCOMES = ("traversed", "jammed", "escaped", "no-entry")
 
 
-def read_command_csv(path: str | Path, order: int = 10) -> FourierGait:
-    """The command of a ``command.csv`` that ``swimkit optimize --out`` writes (``t_s``,
-    ``psi1_deg``, ``psi2_deg``, ...; one period, sampled), as a periodic Fourier series of
-    ``order`` fitted to the samples."""
+def _read_command_columns(path: str | Path, columns: tuple[str, str], order: int) -> FourierGait | None:
+    """Two angle columns (deg) of a ``command.csv`` as a periodic Fourier series of ``order``
+    (None when the file has no such columns)."""
     path = Path(path)
     if not path.is_file():
         raise InputError(f"command file {path} does not exist", "command")
@@ -71,9 +70,12 @@ def read_command_csv(path: str | Path, order: int = 10) -> FourierGait:
         rows = [r for r in csv.reader(line for line in f if not line.startswith("#")) if r]
     if not rows or rows[0][:3] != ["t_s", "psi1_deg", "psi2_deg"]:
         raise InputError(f"command file {path}: the header must start with t_s,psi1_deg,psi2_deg", "command")
+    if not all(c in rows[0] for c in columns):
+        return None
+    cols = [0] + [rows[0].index(c) for c in columns]
     try:
-        data = np.array([[float(v) for v in r[:3]] for r in rows[1:]])
-    except ValueError as exc:
+        data = np.array([[float(r[i]) for i in cols] for r in rows[1:]])
+    except (ValueError, IndexError) as exc:
         raise InputError(f"command file {path}: every value must be a number ({exc})", "command") from None
     if data.shape[0] < 2 * order + 2 or not np.all(np.isfinite(data)):
         raise InputError(f"command file {path}: needs at least {2 * order + 2} finite samples", "command")
@@ -83,6 +85,21 @@ def read_command_csv(path: str | Path, order: int = 10) -> FourierGait:
         raise InputError(f"command file {path}: times must increase", "command")
     keep = slice(0, -1) if np.allclose(data[0, 1:], data[-1, 1:], atol=1e-3) else slice(None)
     return FourierGait.fit(t[keep] - t[0], np.radians(data[keep, 1:3]), order, period)
+
+
+def read_command_csv(path: str | Path, order: int = 10) -> FourierGait:
+    """The command of a ``command.csv`` that ``swimkit optimize --out`` writes (``t_s``,
+    ``psi1_deg``, ``psi2_deg``, ...; one period, sampled), as a periodic Fourier series of
+    ``order`` fitted to the samples."""
+    return _read_command_columns(path, ("psi1_deg", "psi2_deg"), order)
+
+
+def read_command_target(path: str | Path, order: int = 10) -> FourierGait | None:
+    """The target emergent gait of a ``command.csv`` (columns ``alpha1_target_deg``,
+    ``alpha2_target_deg``), the gait the command was synthesised for; None if the file has none.
+    Pass it as :attr:`ObstacleConfig.cable_reference`: the cable scheme the command was learned
+    through is sized on the target (``A_psi`` = its peak |alpha_i|), not on the command."""
+    return _read_command_columns(path, ("alpha1_target_deg", "alpha2_target_deg"), order)
 
 
 @dataclass(frozen=True)
@@ -120,6 +137,11 @@ class ObstacleConfig:
     joint_limit_deg : float or None
         The cable scheme's hard joint stops at +-this angle, deg (the robot's range, 75, as in
         every swimkit command); None for no stops.
+    cable_reference : Gait or None
+        The gait the cable scheme is sized on (``A_psi`` = its peak |alpha_i|, the default
+        ``k_skin``, ``k_cable`` from its speed; :meth:`CableJoints.for_command`). None: the command
+        itself (a circle commanded directly). An optimised command must run through the scheme it
+        was synthesised for: pass its target emergent gait (:func:`read_command_target`).
     """
 
     swimmer: SwimmerConfig = field(default_factory=lambda: SwimmerConfig(medium="granular"))
@@ -141,6 +163,7 @@ class ObstacleConfig:
     slack_ratio: float = 1.5
     window_cycles: int | None = WINDOW_CYCLES
     joint_limit_deg: float | None = 75.0
+    cable_reference: Gait | None = None
 
     def __post_init__(self) -> None:
         check_nonnegative("G", self.G)
@@ -185,7 +208,8 @@ class ObstacleConfig:
     def joints(self, medium, body, n: int):
         kw = {k: v for k, v in (("k_skin", self.k_skin), ("k_cable", self.k_cable)) if v is not None}
         limit = None if self.joint_limit_deg is None else math.radians(self.joint_limit_deg)
-        j = CableJoints.for_command(self.command, np.full(n, float(self.G)), medium, body.link_length,
+        ref = self.command if self.cable_reference is None else self.cable_reference
+        j = CableJoints.for_command(ref, np.full(n, float(self.G)), medium, body.link_length,
                                     slack_ratio=self.slack_ratio, joint_limit=limit, **kw)
         return j if self.torque_limit is None else TorqueLimited(j, self.torque_limit)
 
@@ -203,6 +227,7 @@ class ObstacleConfig:
                 "k_skin_N_m_per_rad": self.k_skin, "k_cable_N_m_per_rad": self.k_cable,
                 "slack_ratio": self.slack_ratio, "window_cycles": self.window_cycles,
                 "joint_limit_deg": self.joint_limit_deg,
+                "cable_reference": None if self.cable_reference is None else self.cable_reference.describe(),
                 "approximation": "unchanged RFT medium near the pillars; rigid pillars"}
 
 

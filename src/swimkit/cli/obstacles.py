@@ -87,8 +87,10 @@ def config_from_args(args):
     from ..environment.pillars import LAYOUTS, read_csv
     from ..gaits.circle import CircleGait
 
+    reference = None
     if args.command_file is not None:
         command = ob.read_command_csv(args.command_file)
+        reference = ob.read_command_target(args.command_file)
     else:
         command = CircleGait(math.radians(opt.value(args, "amplitude")), opt.value(args, "period"))
     layout = args.layout if args.layout in LAYOUTS else read_csv(args.layout)
@@ -98,7 +100,8 @@ def config_from_args(args):
         steps_per_cycle=opt.value(args, "steps_per_cycle"),
         torque_limit=args.torque_limit if args.torque_limit > 0 else None, stiffness=args.contact_stiffness,
         friction=args.friction, k_skin=args.k_skin, k_cable=args.k_cable, slack_ratio=opt.value(args, "slack_ratio"),
-        window_cycles=None if args.auto_window else args.window_cycles, joint_limit_deg=opt.joint_limit_deg(args))
+        window_cycles=None if args.auto_window else args.window_cycles, joint_limit_deg=opt.joint_limit_deg(args),
+        cable_reference=reference)
 
 
 def run(args) -> int:
