@@ -9,12 +9,12 @@ Markdown summary function. Nothing here imports matplotlib until a figure is plo
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any, Callable
 
 from ..errors import InputError
-from . import circle_table, claims, compliance, energetics_study, field_figure, optimization
+from . import circle_table, claims, compliance, energetics_study, field_figure, obstacles_figure, optimization
 from ..optimize.emergent import EmergentProblem
 from .swimmer import SwimmerConfig
 
@@ -175,6 +175,34 @@ def _energetics_config(quick: bool) -> energetics_study.EnergeticsStudyConfig:
     return energetics_study.EnergeticsStudyConfig()
 
 
+def _obstacle_config(probability: bool) -> Callable[[bool], obstacles_figure.ObstacleFigureConfig]:
+    """Fig. obstacles / zoomobstacles (``probability`` False) or the traversal probability
+    against G: default row, contact, torque limit and joint stops; the auto window for the
+    probabilities (the circle is too slow for 10 cycles). Quick: coarse optimisation, 100 steps
+    per cycle, G = 0 and 1, 2 x 2 trials."""
+    def make(quick: bool) -> obstacles_figure.ObstacleFigureConfig:
+        from ..analysis.obstacles import ObstacleConfig
+
+        base = ObstacleConfig(window_cycles=None) if probability else ObstacleConfig()
+        if not quick:
+            return obstacles_figure.ObstacleFigureConfig(obstacle=base)
+        from ..optimize.commands import SynthesisSettings
+
+        return obstacles_figure.ObstacleFigureConfig(
+            obstacle=replace(base, steps_per_cycle=100), G_values=(0.0, 1.0), trials=2,
+            problem=EmergentProblem(grid_points=15, order=2, starts=2, refine=False),
+            synthesis=SynthesisSettings(iterations=3, steps_per_cycle=100, verify_cycles=3, discard=1))
+    return make
+
+
+def _obstacle_plot(*savers: tuple[str, str]) -> Callable[[Any, Path], list]:
+    def plot(result: Any, out_dir: Path) -> list[Path]:
+        from ..plotting import obstacles as plots
+
+        return [getattr(plots, name)(result, Path(out_dir) / file) for name, file in savers]
+    return plot
+
+
 _COMPLIANCE_DESC = "compliant joints (cable scheme, granular): circular command at G = 0 ... 1.25"
 
 FIGURES: dict[str, FigureSpec] = {
@@ -226,6 +254,27 @@ FIGURES: dict[str, FigureSpec] = {
         "claims-map", "where the paper's qualitative claims hold over the cable and granular parameters it does "
         "not give (docs/claims.md)", claims.figure_config, claims.run_figure, claims.plot_figure,
         ("fig_claims_map.png",), claims.markdown, in_reproduce=False),
+    "obstacles": FigureSpec(
+        "obstacles", "Figs. obstacles and zoomobstacles: the optimised gait among the paper's pillar row at G = 0 "
+        "and 1, and its joint angles against the free optimal gait during contact (docs/obstacles.md)",
+        _obstacle_config(False), obstacles_figure.run_snapshots,
+        _obstacle_plot(("save_obstacle_snapshots", "fig_obstacles.png"), ("save_zoomobstacles", "fig_zoomobstacles.png")),
+        ("fig_obstacles.png", "fig_zoomobstacles.png"), obstacles_figure.snapshot_markdown),
+    "fig-obstacles": FigureSpec(
+        "fig-obstacles", "Fig. obstacles: snapshots of the optimised gait among the pillars at G = 0 and 1",
+        _obstacle_config(False), obstacles_figure.run_snapshots,
+        _obstacle_plot(("save_obstacle_snapshots", "fig_obstacles.png")), ("fig_obstacles.png",),
+        obstacles_figure.snapshot_markdown, in_reproduce=False),
+    "fig-zoomobstacles": FigureSpec(
+        "fig-zoomobstacles", "Fig. zoomobstacles: head and tail joint angles during contact against the free optimal "
+        "gait at G = 0 and 1", _obstacle_config(False), obstacles_figure.run_snapshots,
+        _obstacle_plot(("save_zoomobstacles", "fig_zoomobstacles.png")), ("fig_zoomobstacles.png",),
+        obstacles_figure.snapshot_markdown, in_reproduce=False),
+    "obstacles-probability": FigureSpec(
+        "obstacles-probability", "traversal probability of the paper's pillar row against G, optimised and circular "
+        "commands (4 x 4 trials per point)", _obstacle_config(True), obstacles_figure.run_probability,
+        _obstacle_plot(("save_traversal_vs_G", "fig_obstacles_probability.png")),
+        ("fig_obstacles_probability.png",), obstacles_figure.probability_markdown, in_reproduce=False),
 }
 
 

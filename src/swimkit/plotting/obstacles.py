@@ -86,3 +86,94 @@ def animate_obstacle_run(traj, layout, path, row: int = 0, frames: int = 120, fp
         return line, title
 
     FuncAnimation(fig, draw, frames=frames, blit=False).save(str(path), writer=PillowWriter(fps=fps))
+
+
+def _suptitle(fig, swimmer, extra: str) -> None:
+    fig.suptitle(f"{extra}\n{swimmer.label()}", fontsize=8)
+
+
+def save_obstacle_snapshots(result, path, snapshots: int = 9):
+    """Fig. obstacles: the optimised gait among the pillars, one panel per G of
+    ``result.config.snapshot_G`` (start circle, end triangle); returns the path."""
+    from .fields import save
+
+    cfg = result.config
+    n = len(result.runs)
+    fig = new_figure(figsize=(4.6 * n, 2.9))
+    axs = fig.subplots(1, n, squeeze=False)[0]
+    for ax, G, res in zip(axs, cfg.snapshot_G, result.runs):
+        r = res.runs[0]
+        plot_obstacle_run(res.trajectory, res.layout, snapshots=snapshots, ax=ax,
+                          title=f"G = {G:g}: {r.outcome}, {r.forward_progress_bl:.2f} BL in {res.config.cycles} cycles")
+    _suptitle(fig, cfg.swimmer, f"Fig. obstacles: optimised command among rigid pillars (cable scheme, stops "
+                                f"{cfg.obstacle.joint_limit_deg:g} deg, tau_max {cfg.obstacle.torque_limit:g} N m); "
+                                f"world frame = start frame")
+    fig.tight_layout()
+    return save(fig, path)
+
+
+def save_zoomobstacles(result, path, span_cycles: float = 4.0):
+    """Fig. zoomobstacles: head and tail joint angles of each snapshot run against the free
+    optimal gait (same command, G and start phase), instants of contact shaded; the time axis
+    spans ``span_cycles`` cycles centred on the contact instant where the joints deviate most
+    from the free gait; returns the path."""
+    from .fields import save
+
+    cfg = result.config
+    n = len(result.runs)
+    fig = new_figure(figsize=(8.4, 2.5 * n + 0.8))
+    axs = fig.subplots(n, 2, squeeze=False)
+    for row, (G, res, touch) in enumerate(zip(cfg.snapshot_G, result.runs, result.touching)):
+        tr, free, r = res.trajectory, res.free, res.runs[0]
+        t, T = tr.t, tr.period
+        nf = min(len(free.t), len(t))
+        dev = np.zeros(len(t))
+        dev[:nf] = np.sum(np.abs(tr.alpha[0, :nf] - free.alpha[0, :nf]), axis=-1) * touch[:nf]
+        tc = t[int(np.argmax(dev))] if np.any(dev > 0) else (r.entry_time_s or 0.0)
+        t_in = min(max(t[0], tc - span_cycles * T / 2), t[-1] - span_cycles * T)
+        m = (t >= t_in) & (t <= t_in + span_cycles * T)
+        for j, name in enumerate(("head joint alpha_1", "tail joint alpha_2")):
+            ax = axs[row, j]
+            ax.fill_between(t[m], -90, 90, where=touch[m], color="0.85", step="mid", label="in contact")
+            ax.plot(free.t[:nf][m[:nf]], np.degrees(free.alpha[0, :nf, j][m[:nf]]), "--", color="0.3", lw=1,
+                    label="free optimal gait")
+            ax.plot(t[m], np.degrees(tr.alpha[0, m, j]), color="tab:blue", lw=1.2, label="among the pillars")
+            ax.set_ylim(-90, 90)
+            ax.set_xlim(t[m][0], t[m][-1])
+            ax.set_xlabel("t (s)")
+            ax.set_ylabel(f"{name} (deg)")
+            ax.set_title(f"G = {G:g}: {name.split()[0]} joint, RMS deviation in contact "
+                         f"{r.joint_deviation_rms_deg[j]:.1f} deg", fontsize=8)
+    handles, labels = axs[0, 0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="lower center", ncol=3, fontsize=7, frameon=False)
+    _suptitle(fig, cfg.swimmer, "Fig. zoomobstacles: joint angles during contact against the free optimal gait "
+                                "(same command, G, start phase)")
+    fig.tight_layout(rect=(0, 0.05, 1, 1))
+    return save(fig, path)
+
+
+def save_traversal_vs_G(result, path):
+    """Traversal probability (binomial standard error bars) and jam probability against G for
+    the optimised and the circular command; returns the path."""
+    from .fields import save
+
+    cfg = result.config
+    fig = new_figure(figsize=(5.8, 4.2))
+    ax = fig.add_subplot()
+    G = np.asarray(cfg.G_values, float)
+    for name, results, color in (("optimised", result.optimised, "tab:blue"), ("circle", result.circle, "tab:orange")):
+        p = np.array([r.traversal_probability for r in results])
+        e = np.array([r.traversal_probability_stderr for r in results])
+        jam = np.array([r.jam_probability for r in results])
+        ax.errorbar(G, p, yerr=e, marker="o", color=color, capsize=3, label=f"{name}: traversed")
+        ax.plot(G, jam, ":", marker="x", color=color, label=f"{name}: jammed")
+    ax.set_xlabel("generalized compliance G")
+    ax.set_ylabel("probability")
+    ax.set_ylim(-0.05, 1.05)
+    ax.legend(loc="center left", fontsize=7, framealpha=0.9)
+    w = cfg.obstacle.window_cycles
+    ax.set_title(f"{cfg.trials} x {cfg.trials} trials (offset x phase) per point; "
+                 f"{'auto' if w is None else w} window; stops {cfg.obstacle.joint_limit_deg} deg", fontsize=8)
+    _suptitle(fig, cfg.swimmer, "traversal of the paper's pillar row against G")
+    fig.tight_layout()
+    return save(fig, path)
