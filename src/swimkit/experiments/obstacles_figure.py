@@ -61,7 +61,7 @@ class ObstacleFigureConfig:
         The circular command compared with (paper: 60 deg, period of ``problem``).
     """
 
-    obstacle: ob.ObstacleConfig = field(default_factory=ob.ObstacleConfig)
+    obstacle: ob.ObstacleConfig = field(default_factory=lambda: ob.ObstacleConfig())
     snapshot_G: tuple = (0.0, 1.0)
     G_values: tuple = (0.0, 0.25, 0.5, 0.75, 1.0)
     trials: int = 4

@@ -52,7 +52,7 @@ def plot_obstacle_run(traj, layout, row: int = 0, snapshots: int = 8, ax=None, t
     ax.set_ylim(ally.min() - pad, ally.max() + pad)
     ax.set_xlabel("x (m, initial heading)")
     ax.set_ylabel("y (m)")
-    ax.legend(loc="upper left", fontsize=7, framealpha=0.8)
+    ax.legend(loc="best", fontsize=7, framealpha=0.8)
     ax.set_title(title or "body among the pillars (axes of the links; grey: pillars)", fontsize=9)
     return ax
 
