@@ -17,6 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from swimkit.analysis import obstacles as ob
+from swimkit.errors import ConvergenceError
 
 SCAN = [("default", None, {}),
         *[("gap_m", s - 0.05, {"spacing": s}) for s in (0.13, 0.145, 0.21)],
@@ -34,7 +35,12 @@ def main():
         for G in (0.0, 1.0):
             cfg = ob.ObstacleConfig(G=G, command=cmds[G][0], cable_reference=cmds[G][1], window_cycles=None, **kw)
             t0 = time.perf_counter()
-            res = ob.run_trials(cfg, n)
+            try:
+                res = ob.run_trials(cfg, n)
+            except ConvergenceError as exc:  # every trial of the cell failed
+                print(json.dumps({"parameter": name, "value": value, "G": G, "n": 0, "failed": n * n,
+                                  "error": str(exc)[:200], "elapsed_s": time.perf_counter() - t0}), flush=True)
+                continue
             runs = res.runs
             out = {"parameter": name, "value": value, "G": G, "n": len(runs), "failed": len(res.failures),
                    "traversal_probability": res.traversal_probability,

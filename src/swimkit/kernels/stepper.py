@@ -15,9 +15,10 @@ speed (granular media), then by ``m`` backward-Euler substeps for ``m`` in ``set
 Near a pillar (TERM_PILLARS with a step cap > 0, a capsule within ``NEAR_PILLAR`` plus one step's
 travel of a pillar) the pose update of the step is backward Euler, ``g_{k+1} = g_k exp(h
 xi_{k+1})`` (L-stable: the stiff contact mode decays instead of ringing with period 2 steps as
-under the trapezoidal rule), and a converged step in which a point of the body travels more than
-the cap is redone by ``ceil(travel / cap)`` (at most ``MAX_CAP_SUBSTEPS``) backward-Euler
-substeps. Far from every pillar nothing changes (pillars far away reproduce free swimming
+under the trapezoidal rule), and a converged step in which a point of a link near a pillar (its
+capsule within ``NEAR_PILLAR`` plus its own travel of one) travels more than the cap is redone by
+``ceil(travel / cap)`` (at most ``MAX_CAP_SUBSTEPS``) backward-Euler substeps; links far from
+every pillar do not set the substeps (:func:`near_travel`). Far from every pillar nothing changes (pillars far away reproduce free swimming
 exactly). The generic driver has neither rule: compare the two with a step cap of 0.
 
 Rigid joints (prescribed shape): the body velocity at every instant, warm-started from the
@@ -43,7 +44,7 @@ from .bundles import (FAIL_INITIAL, FAIL_STEP, MEDIUM_GRANULAR, MEDIUM_VISCOUS, 
 from .geometry import chain_geometry, element_lengths, element_offsets, n_elements, n_segments, segment_starts
 from .linalg import copy1
 from .newton import solve
-from .terms import add_terms, pillar_gap
+from .terms import add_terms, closest_on_link, pillar_gap
 
 
 @njit(cache=True)
@@ -232,6 +233,52 @@ def max_travel(seg, x, n_links, L, h):
 
 
 @njit(cache=True)
+def near_travel(kinds, params, g, seg, frame, x, n_links, L, rr, h):
+    """``(travel m, cap m)``: the largest distance a point of a link's axis moves in time ``h`` at
+    velocity ``x``, over the links whose capsule lies within ``NEAR_PILLAR`` plus that distance
+    of a pillar (0 if none; the links far from every pillar do not set the substeps), and the
+    pillars' step cap (0 without pillars)."""
+    npar = seg.shape[2]
+    c = math.cos(g[2])
+    s = math.sin(g[2])
+    best = 0.0
+    cap = 0.0
+    for sg in range(n_links):
+        a = 0.0
+        b0 = 0.0
+        b1 = 0.0
+        for p in range(npar):
+            a += seg[0, sg, p] * x[p]
+            b0 += seg[1, sg, p] * x[p]
+            b1 += seg[2, sg, p] * x[p]
+        v = 0.0
+        for u in (0.0, L):
+            b = b0 + u * b1
+            w = math.sqrt(a * a + b * b)
+            if w > v:
+                v = w
+        travel = v * h
+        if travel <= best:
+            continue
+        for k in range(kinds.shape[0]):
+            if kinds[k] != TERM_PILLARS:
+                continue
+            cap = params[k, 7]
+            dx = params[k, 0] - g[0]
+            dy = params[k, 1] - g[1]
+            u, wx, wy, dist = closest_on_link(c * dx + s * dy, -s * dx + c * dy, frame[sg, 0], frame[sg, 1],
+                                              frame[sg, 2], frame[sg, 3], L)
+            if dist - params[k, 2] - rr < NEAR_PILLAR + travel:
+                best = travel
+                break
+    if cap == 0.0:
+        for k in range(kinds.shape[0]):
+            if kinds[k] == TERM_PILLARS:
+                cap = params[k, 7]
+    return best, cap
+
+
+@njit(cache=True)
 def near_pillar(terms, body, ws, alpha_k, pose_k, q_k, h):
     """True where the pillars' near-pillar stepping is on (step cap > 0) and a capsule at state k
     (shape ``alpha_k``, pose ``pose_k``, velocity ``q_k``) lies within ``NEAR_PILLAR`` plus one
@@ -250,12 +297,9 @@ def capped_step(row, k, h, t, alpha, qs, pose, psi, scale, body, medium, joints,
     """Near a pillar, redo step k of ``row`` (already written at k + 1) by backward-Euler substeps
     so that no point of the body travels more than the pillars' step cap per substep. Returns True
     where the substeps replaced the step (a failed substep sequence keeps the converged step)."""
-    gap, cap = pillar_gap(terms.kinds, terms.params, pose[row, k + 1], ws.frame, body.n_links, body.link_length,
-                          0.5 * body.diameter)
-    if cap <= 0.0:
-        return False
-    travel = max_travel(ws.seg, qs[row, k + 1], body.n_links, body.link_length, h)
-    if travel <= cap or gap > NEAR_PILLAR + travel:
+    travel, cap = near_travel(terms.kinds, terms.params, pose[row, k + 1], ws.seg, ws.frame, qs[row, k + 1],
+                              body.n_links, body.link_length, 0.5 * body.diameter, h)
+    if cap <= 0.0 or travel <= cap:
         return False
     m = min(MAX_CAP_SUBSTEPS, int(math.ceil(travel / cap)))
     conv, norm = substeps(row, k, m, h, t, alpha, qs, pose, psi, scale, body, medium, joints, terms, settings, ws, x,

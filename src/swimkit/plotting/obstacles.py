@@ -161,19 +161,24 @@ def save_traversal_vs_G(result, path):
     fig = new_figure(figsize=(5.8, 4.2))
     ax = fig.add_subplot()
     G = np.asarray(cfg.G_values, float)
-    for name, results, color in (("optimised", result.optimised, "tab:blue"), ("circle", result.circle, "tab:orange")):
+    total = cfg.trials * cfg.trials
+    for name, results, color, style in (("optimised", result.optimised, "tab:blue", dict(marker="o", ms=9, mfc="none")),
+                                        ("circle", result.circle, "tab:orange", dict(marker="s", ms=4))):
         p = np.array([r.traversal_probability for r in results])
         e = np.array([r.traversal_probability_stderr for r in results])
         jam = np.array([r.jam_probability for r in results])
-        ax.errorbar(G, p, yerr=e, marker="o", color=color, capsize=3, label=f"{name}: traversed")
-        ax.plot(G, jam, ":", marker="x", color=color, label=f"{name}: jammed")
+        ax.errorbar(G, p, yerr=e, color=color, capsize=3, label=f"{name}: traversed", **style)
+        ax.plot(G, jam, ":", color=color, label=f"{name}: jammed", **{**style, "marker": "x"})
+        dy = -0.07 if name == "optimised" else 0.05
+        for g, pv, r in zip(G, p, results):
+            ax.text(g, pv + dy, f"{len(r.runs)}/{total}", fontsize=6, color=color, ha="center", va="center")
     ax.set_xlabel("generalized compliance G")
     ax.set_ylabel("probability")
-    ax.set_ylim(-0.05, 1.05)
+    ax.set_ylim(-0.12, 1.12)
     ax.legend(loc="center left", fontsize=7, framealpha=0.9)
     w = cfg.obstacle.window_cycles
-    ax.set_title(f"{cfg.trials} x {cfg.trials} trials (offset x phase) per point; "
-                 f"{'auto' if w is None else w} window; stops {cfg.obstacle.joint_limit_deg} deg", fontsize=8)
+    ax.set_title(f"{cfg.trials} x {cfg.trials} trials (offset x phase) per point, labels: converged/run; "
+                 f"{'auto' if w is None else w} window; stops {cfg.obstacle.joint_limit_deg:g} deg", fontsize=7)
     _suptitle(fig, cfg.swimmer, "traversal of the paper's pillar row against G")
     fig.tight_layout()
     return save(fig, path)
