@@ -288,8 +288,9 @@ def test_paper_claim_on_the_default_row(tmp_path):
                                           problem=EmergentProblem(joint_limit=math.radians(75), grid_points=31))
         res = optimize_run.run(cfg)
         optimize_run.write_outputs(res, tmp_path)
-        cmds[G] = ob.read_command_csv(tmp_path / "command.csv")
-    p = {G: ob.run_trials(ob.ObstacleConfig(G=G, command=cmds[G], window_cycles=None), 3) for G in (0.0, 1.0)}
+        cmds[G] = (ob.read_command_csv(tmp_path / "command.csv"), ob.read_command_target(tmp_path / "command.csv"))
+    p = {G: ob.run_trials(ob.ObstacleConfig(G=G, command=cmds[G][0], cable_reference=cmds[G][1], window_cycles=None), 3)
+         for G in (0.0, 1.0)}
     circle = ob.run_trials(ob.ObstacleConfig(G=1.0, window_cycles=None), 3)
     prog_opt = np.mean([r.forward_progress_bl for r in p[1.0].runs])
     prog_circ = np.mean([r.forward_progress_bl for r in circle.runs])
