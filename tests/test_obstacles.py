@@ -275,10 +275,11 @@ def test_cli_obstacles_json_and_errors(capsys, tmp_path):
 def test_paper_claim_on_the_default_row(tmp_path):
     """The paper: with the optimised command G = 1 traverses the row more often than G = 0, and the
     circular command at G = 1 makes less progress than the optimised one. Measured with this model
-    (granular preset, paper row, tau_max 1.4 N m, mu 0.3, 6 x 6 trials, auto window): optimised
-    G = 0: 1.00 (29 of 36 converged), G = 1: 1.00 (32 of 36); circle G = 1: 0.00 (jam 0.94),
-    circle G = 0: 1.00. The second half holds; the first does not (both traverse): recorded as
-    an expected failure, not tuned away (docs/obstacles.md)."""
+    (granular preset, paper row, tau_max 1.4 N m, mu 0.3, joint stops 75 deg, 4 x 4 trials, auto
+    window; docs/obstacles.md): optimised G = 0: 1.00 (13 of 16 converged), G = 1: 1.00 (14 of 16);
+    circle G = 1: 0.00 (jam 1.00), circle G = 0: 1.00. The second half holds; the first does not
+    (both traverse; the claim holds only with frictionless pillars in a one-at-a-time scan):
+    recorded as an expected failure, not tuned away."""
     from swimkit.experiments import optimize_run
     from swimkit.optimize.emergent import EmergentProblem
 
