@@ -271,6 +271,34 @@ def test_cli_obstacles_json_and_errors(capsys, tmp_path):
     assert_one_line_error(capsys, main(["obstacles", "--layout", str(tmp_path / "none.csv")]), "does not exist")
 
 
+def test_step_cap_counts_only_links_near_a_pillar():
+    """kernels.stepper.near_travel: three straight links along x (L = 0.1 m, half diameter
+    0.0375 m), links 0, 1, 2 sliding at 0.01, 0.02, 1 m/s, h = 0.05 s. A pillar (R = 0.02 m)
+    2.5 mm from link 0's capsule, 20.6 mm from link 1's (more than 1 cm + its 1 mm travel) and 0.104 m
+    from link 2's: the travel that sets the substeps is
+    link 0's, 0.01 * 0.05 = 5e-4 m (link 2's 0.05 m would ask for 50 substeps of 1 mm). The
+    pillar beside link 2 instead: 0.05 m."""
+    from swimkit.kernels.bundles import TERM_PARAMS, TERM_PILLARS
+    from swimkit.kernels.stepper import near_travel
+
+    n_links, L, rr, h = 3, 0.1, 0.0375, 0.05
+    frame = np.array([[0.0, 0.0, 1.0, 0.0], [0.1, 0.0, 1.0, 0.0], [0.2, 0.0, 1.0, 0.0]])
+    seg = np.zeros((3, n_links, 5))
+    seg[0, 0, 0], seg[0, 1, 0], seg[0, 2, 0] = 0.01, 0.02, 1.0  # speed along t = seg[0] . x with x = e_0
+    x = np.array([1.0, 0.0, 0.0, 0.0, 0.0])
+    kinds = np.array([TERM_PILLARS], dtype=np.int64)
+    g = np.zeros(3)
+    for xc, expected in ((0.05, 0.01 * h), (0.25, 1.0 * h)):
+        params = np.zeros((1, TERM_PARAMS))
+        params[0, :3] = (xc, 0.06, 0.02)
+        params[0, 7] = 1e-3
+        travel, cap = near_travel(kinds, params, g, seg, frame, x, n_links, L, rr, h)
+        assert cap == 1e-3
+        assert travel == pytest.approx(expected, rel=1e-12), xc
+    params[0, :3] = (0.05, 0.5, 0.02)  # far from every link: no substeps
+    assert near_travel(kinds, params, g, seg, frame, x, n_links, L, rr, h)[0] == 0.0
+
+
 @pytest.mark.slow
 def test_paper_claim_on_the_default_row(tmp_path):
     """The paper: with the optimised command G = 1 traverses the row more often than G = 0, and the

@@ -50,3 +50,4 @@ def test_snapshot_runs_swim_the_synthesised_gait():
         assert touch.shape == run.trajectory.t.shape
         assert touch.any() == (run.runs[0].contact_fraction > 0)
     assert "| 0 |" in spec.summary(res) and "| 1 |" in spec.summary(res)
+
