@@ -8,14 +8,14 @@ import sys
 
 from .._version import __version__
 from ..errors import InputError, SwimkitError
-from . import analyze, calibrate, config, drag, field, figure, obstacles, optimize, reproduce, simulate, study, sweep
+from . import analyze, calibrate, config, drag, explore, field, figure, obstacles, optimize, reproduce, simulate, study, sweep
 
 EXIT_USAGE = 2
 EXIT_FAILURE = 1
 
 #: The subcommands, in the order ``swimkit --help`` lists them.
 COMMAND_MODULES = {m.NAME: m for m in (simulate, field, sweep, optimize, obstacles, figure, reproduce, analyze, drag,
-                                           calibrate, study)}
+                                           calibrate, study, explore)}
 
 
 class _Parser(argparse.ArgumentParser):

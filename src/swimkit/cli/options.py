@@ -118,12 +118,40 @@ def add_compliance(p: argparse.ArgumentParser, choices=("rigid", "spring", "cabl
                         "stays inside --joint-limit)")
 
 
-def add_gait(p: argparse.ArgumentParser, amplitude_help: str = "") -> None:
-    """The commanded gait."""
+def gait_choice(text: str) -> str:
+    """``--gait``: ``circle`` or a gait file (a path ending in ``.csv``)."""
+    if text == "circle" or text.lower().endswith(".csv"):
+        return text
+    raise argparse.ArgumentTypeError(f"must be circle or a CSV gait file (a path ending in .csv), got {text!r}")
+
+
+gait_choice.__name__ = "gait"
+
+
+def circle_only(text: str) -> str:
+    if text != "circle":
+        raise argparse.ArgumentTypeError(f"must be circle, got {text!r}")
+    return text
+
+
+circle_only.__name__ = "gait"
+
+
+def gait_file(args) -> str | None:
+    """The path of ``--gait FILE.csv``, or None for the circle."""
+    g = getattr(args, "gait", None)
+    return None if g is None or g == "circle" else g
+
+
+def add_gait(p: argparse.ArgumentParser, amplitude_help: str = "", files: bool = False) -> None:
+    """The commanded gait (``files``: ``--gait`` also takes a CSV gait file, prescribed shapes only)."""
     g = p.add_argument_group("gait")
-    g.add_argument("--gait", choices=("circle",), default=None,
-                   help="commanded gait family; circle: psi1 = A cos(2 pi t/T), psi2 = A sin(2 pi t/T) "
-                        "(default: circle)")
+    g.add_argument("--gait", type=gait_choice if files else circle_only, default=None,
+                   metavar="circle|FILE.csv" if files else "circle",
+                   help="commanded gait family; circle: psi1 = A cos(2 pi t/T), psi2 = A sin(2 pi t/T)"
+                        + ("; or FILE.csv: a closed loop sampled evenly in time (columns t_s, alpha1_deg, "
+                           "alpha2_deg; swimkit explore exports it), the prescribed shape of rigid joints"
+                           if files else "") + " (default: circle)")
     g.add_argument("--amplitude", type=AMPLITUDE, default=None, metavar="DEG",
                    help=f"circle amplitude A, {_r(AMPLITUDE)} (default {DEFAULTS['amplitude']:g}, the paper's)"
                         + amplitude_help)

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import math
 
 from ..errors import InputError
 from . import options as opt
@@ -52,7 +51,7 @@ def add_trial_out_options(p: argparse.ArgumentParser, with_seed: bool = True) ->
 def add_arguments(p: argparse.ArgumentParser) -> None:
     opt.add_medium_body(p)
     opt.add_compliance(p, default=DEFAULT_COMPLIANCE)
-    opt.add_gait(p)
+    opt.add_gait(p, files=True)
     opt.add_run(p)
     g = p.add_argument_group("rigid joints")
     g.add_argument("--area-method", choices=("auto", "pointwise", "grid"), default=None,
@@ -77,7 +76,10 @@ def rules() -> list:
                         "integrate the emergent loop over a connection field; see --prediction-grid)"),
                opt.Rule(("--commands-out",), lambda a: opt.compliance(a, DEFAULT_COMPLIANCE) == "cable",
                         "to --compliance cable"),
-               opt.Rule(TRIAL_OPTIONS, lambda a: a.trial_out is not None, "with --trial-out")])
+               opt.Rule(TRIAL_OPTIONS, lambda a: a.trial_out is not None, "with --trial-out"),
+               opt.Rule(("--amplitude",), lambda a: opt.gait_file(a) is None, "to --gait circle"),
+               opt.Rule(("--gait",), lambda a: opt.gait_file(a) is None or not compliant(a),
+                        "as circle to compliant joints (a gait file is the prescribed shape of --compliance rigid)")])
 
 
 def trial_target(args, outputs: Outputs):
@@ -168,10 +170,17 @@ def compute(args, progress):
     if kind == "rigid":
         from ..experiments import prescribed
 
+        path = opt.gait_file(args)
+        sampled = None
+        if path is not None:
+            from ..gaits import read_gait_csv
+
+            sampled = read_gait_csv(path, period=args.period)
         config = prescribed.PrescribedConfig(
-            swimmer=opt.swimmer(args), gait=opt.value(args, "gait"), amplitude_deg=opt.value(args, "amplitude"),
-            period_s=opt.value(args, "period"), cycles=opt.value(args, "cycles", 1),
-            area_method=opt.value(args, "area_method", "auto"), mass_kg=args.mass)
+            swimmer=opt.swimmer(args), gait="circle" if sampled is None else "sampled",
+            amplitude_deg=opt.value(args, "amplitude"), period_s=opt.value(args, "period"),
+            cycles=opt.value(args, "cycles", 1), area_method=opt.value(args, "area_method", "auto"), mass_kg=args.mass,
+            sampled_gait=sampled, gait_source=path)
         result = prescribed.run(config)
         record, summary = result.to_dict(), prescribed.format_summary(result)
     else:
@@ -196,11 +205,10 @@ def record(args, progress=None) -> dict:
 def _rigid_trajectory(args, config):
     """The prescribed shape integrated in time (the motion a --trial-out file records)."""
     from ..dynamics import simulate
-    from ..gaits import CircleGait
     from ..joints import RigidJoints
 
     body, medium = config.swimmer.build()
-    return simulate(body, medium, RigidJoints(), CircleGait(math.radians(config.amplitude_deg), config.period_s),
+    return simulate(body, medium, RigidJoints(), config.build_gait(),
                     cycles=opt.value(args, "cycles", 7), steps_per_cycle=opt.value(args, "steps_per_cycle"))
 
 

@@ -32,7 +32,7 @@ import numpy as np
 
 from ..analysis.energetics import CycleEnergetics, gait_energetics
 from ..errors import InputError
-from ..gaits import CircleGait
+from ..gaits import CircleGait, SampledGait
 from ..gaits.base import Gait
 from ..geometry import se2
 from ..geometry.body import Body
@@ -49,7 +49,7 @@ from ..validation import check_int, check_range
 from . import predictions
 from .swimmer import SwimmerConfig
 
-GAITS = ("circle",)
+GAITS = ("circle", "sampled")
 AREA_METHODS = ("auto", "pointwise", "grid")
 
 #: Time steps of the exact integration and samples of the line/area integrals per cycle.
@@ -59,6 +59,24 @@ N_R = 10
 #: Grid used by the "grid" area-integral method.
 GRID_POINTS = 31
 GRID_MARGIN_DEG = 10.0
+#: Samples of the connection's line integral in every frame.
+N_LINE = 256
+
+
+def _aligned(n: int, gait: Gait) -> int:
+    """``n``, or for a :class:`SampledGait` of ``s`` samples the next multiple of ``s`` (steps and
+    quadrature points then lie inside its linear pieces, none straddles a kink)."""
+    if isinstance(gait, SampledGait):
+        s = gait.values.shape[0]
+        return s * -(-n // s)
+    return n
+
+
+def sample_counts(gait: Gait) -> tuple[int, int, int]:
+    """``(n_steps, n_t, n_line)``: time steps of the exact integration, samples of the area
+    integrals and of the line integrals of ``gait`` (:data:`N_STEPS`, :data:`N_T`, :data:`N_LINE`,
+    aligned to the samples of a sampled gait)."""
+    return _aligned(N_STEPS, gait), _aligned(N_T, gait), _aligned(N_LINE, gait)
 
 
 @dataclass(frozen=True)
@@ -68,8 +86,9 @@ class PrescribedConfig:
     Parameters
     ----------
     swimmer : SwimmerConfig
-    gait : {"circle"}
-        Gait family (the paper's circle: ``alpha1 = A cos(2 pi t/T)``, ``alpha2 = A sin(2 pi t/T)``).
+    gait : {"circle", "sampled"}
+        Gait family (the paper's circle: ``alpha1 = A cos(2 pi t/T)``, ``alpha2 = A sin(2 pi t/T)``),
+        or ``"sampled"``: the loop ``sampled_gait`` (e.g. a CSV gait file, :func:`swimkit.gaits.read_gait_csv`).
     amplitude_deg : float
         Circle radius in shape space, degrees (paper: 60).
     period_s : float
@@ -82,6 +101,10 @@ class PrescribedConfig:
         Grid of the ``grid`` method (points per axis; margin beyond the gait's peak angle, deg).
     mass_kg : float or None
         Robot mass, kg, for the cost of transport; None reports none.
+    sampled_gait : SampledGait or None
+        The loop of ``gait="sampled"`` (its period replaces ``period_s``).
+    gait_source : str or None
+        Where the sampled loop came from (a file name, for the record).
     """
 
     swimmer: SwimmerConfig = field(default_factory=SwimmerConfig)
@@ -93,12 +116,20 @@ class PrescribedConfig:
     grid_points: int = GRID_POINTS
     grid_margin_deg: float = GRID_MARGIN_DEG
     mass_kg: float | None = None
+    sampled_gait: SampledGait | None = None
+    gait_source: str | None = None
 
     def __post_init__(self) -> None:
         if self.mass_kg is not None:
             check_range("mass", self.mass_kg, 0.0, 1e6, "kg", low_open=True)
         if self.gait not in GAITS:
             raise InputError(f"gait must be one of {GAITS}, got {self.gait!r}")
+        if (self.gait == "sampled") != (self.sampled_gait is not None):
+            raise InputError("gait 'sampled' needs a sampled_gait (and only it takes one)", "gait")
+        if self.sampled_gait is not None:
+            if self.sampled_gait.n_joints != 2:
+                raise InputError(f"the gait needs 2 joint angles per sample, got {self.sampled_gait.n_joints}", "gait")
+            object.__setattr__(self, "period_s", float(self.sampled_gait.period))
         check_range("amplitude", self.amplitude_deg, 0.0, 120.0, "deg", low_open=True)
         check_range("period", self.period_s, 0.0, 1e6, "s", low_open=True)
         check_int("cycles", self.cycles, 1, 10**6)
@@ -114,6 +145,8 @@ class PrescribedConfig:
         return "pointwise" if self.swimmer.medium == "viscous" else "grid"
 
     def build_gait(self) -> Gait:
+        if self.sampled_gait is not None:
+            return self.sampled_gait
         return CircleGait(amplitude=math.radians(self.amplitude_deg), period=self.period_s)
 
 
@@ -157,14 +190,16 @@ class PrescribedResult:
             "parameters": {
                 **sw.parameters(),
                 "gait": cfg.gait,
-                "amplitude_deg": cfg.amplitude_deg,
+                **({"gait_file": cfg.gait_source, "gait_samples": int(cfg.sampled_gait.values.shape[0])}
+                   if cfg.sampled_gait is not None else {}),
+                "amplitude_deg": cfg.amplitude_deg if cfg.sampled_gait is None else None,
                 "period_s": cfg.period_s,
                 "cycles": cfg.cycles,
                 "area_method": cfg.area_method,
                 "grid_points": cfg.grid_points if self.area_integral_method.startswith("grid") else None,
                 "grid_margin_deg": cfg.grid_margin_deg if self.area_integral_method.startswith("grid") else None,
-                "n_steps": N_STEPS,
-                "n_t": N_T,
+                "n_steps": sample_counts(cfg.build_gait())[0],
+                "n_t": sample_counts(cfg.build_gait())[1],
                 "n_r": N_R,
                 "mass_kg": cfg.mass_kg,
             },
@@ -181,10 +216,11 @@ def gait_grid(gait: Gait, points: int = GRID_POINTS, margin_deg: float = GRID_MA
 
 def grid_displacement(body: Body, medium: Medium, gait: Gait, fld: ConnectionField) -> CycleDisplacement:
     """Per-cycle displacement with area integrals from a precomputed field covering the gait."""
-    poses, vel_int = exact_motion(body, medium, gait, N_STEPS)
-    line = line_integral(connection_function(body, medium), gait, N_T)
-    curl_int = area_integral(fld.interpolator("curl"), gait, N_T, N_R)
-    tc_int = area_integral(fld.interpolator("total_curvature"), gait, N_T, N_R)
+    n_steps, n_t, n_line = sample_counts(gait)
+    poses, vel_int = exact_motion(body, medium, gait, n_steps)
+    line = line_integral(connection_function(body, medium), gait, n_t)
+    curl_int = area_integral(fld.interpolator("curl"), gait, n_t, N_R)
+    tc_int = area_integral(fld.interpolator("total_curvature"), gait, n_t, N_R)
     return CycleDisplacement(exact=poses[-1], velocity_integral=vel_int, line_integral=line,
                              curl_integral=curl_int, total_curvature_integral=tc_int,
                              body_length=body.body_length, frame=body.frame)
@@ -207,7 +243,7 @@ def velocity_integral_in_frame(body: Body, medium: Medium, gait: Gait, fld: Conn
     """``int xi' dt`` (3,) of the exact body velocity seen in the frame of ``fld`` (its
     ``frame_offset`` from ``body``'s frame; :func:`swimkit.mechanics.frames.transform_velocity`),
     at the Gauss points of :data:`N_STEPS` steps."""
-    tg, h = magnus_step_velocities(gait, N_STEPS)
+    tg, h = magnus_step_velocities(gait, sample_counts(gait)[0])
     a, ad = gait.shape(tg), gait.velocity(tg)
     xi = balance(body, medium, a, ad).xi
     off, grad = offset_and_gradient_at(fld, a)
@@ -225,9 +261,10 @@ def run(config: PrescribedConfig, field: ConnectionField | None = None) -> Presc
     gait = config.build_gait()
     t0 = time.perf_counter()
     method = config.resolved_area_method
+    n_steps, n_t, n_line = sample_counts(gait)
     grid = gait_grid(gait, config.grid_points, config.grid_margin_deg)
     if method == "pointwise":
-        disp = cycle_displacement(body, medium, gait, n_steps=N_STEPS, n_t=N_T, n_r=N_R)
+        disp = cycle_displacement(body, medium, gait, n_steps=n_steps, n_t=n_t, n_r=N_R)
         label = "pointwise (central differences of the connection at each quadrature point)"
     else:
         if field is None:
@@ -238,8 +275,8 @@ def run(config: PrescribedConfig, field: ConnectionField | None = None) -> Presc
                                       average=field if (field is not None and body.frame == "average"
                                                         and np.allclose(field.axis, grid.axis)) else None)
     exact_average = disp.exact if body.frame == "average" else exact_motion(predictions.base_body(body), medium,
-                                                                             gait, N_STEPS)[0][-1]
-    by_frame = predictions.by_frame(body, frames, gait, exact_average, n_t=N_T, n_r=N_R)
+                                                                             gait, n_steps)[0][-1]
+    by_frame = predictions.by_frame(body, frames, gait, exact_average, n_t=n_t, n_r=N_R, n_line=n_line)
     chosen = config.swimmer.frame
     if chosen == "optimal":
         p = by_frame["optimal"]
@@ -250,7 +287,7 @@ def run(config: PrescribedConfig, field: ConnectionField | None = None) -> Presc
         label = grid_method_label(frames["optimal"].field) + ", optimal frame"
     else:
         disp = replace(disp, direction_aware=by_frame[chosen].direction_aware)
-    energetics = gait_energetics(body, medium, gait, n_steps=N_STEPS, mass=config.mass_kg)
+    energetics = gait_energetics(body, medium, gait, n_steps=n_steps, mass=config.mass_kg)
     elapsed = time.perf_counter() - t0
     prov = provenance(body=body, medium=medium, gait=gait, frame=chosen, area_integral_method=label,
                       directional_directions=frames["average" if chosen == "optimal" else chosen].directional.phi.size)
@@ -264,7 +301,9 @@ def format_summary(result: PrescribedResult) -> str:
     d = result.to_dict()
     cfg = result.config
     lines = [
-        f"{cfg.gait} gait, amplitude {cfg.amplitude_deg:g} deg, period {cfg.period_s:g} s in "
+        (f"{cfg.gait} gait, amplitude {cfg.amplitude_deg:g} deg" if cfg.sampled_gait is None else
+         f"sampled gait {cfg.gait_source or ''} ({cfg.sampled_gait.values.shape[0]} samples)")
+        + f", period {cfg.period_s:g} s in "
         f"{cfg.swimmer.label()}",
         f"  displacement per cycle (exact SE(2))   {d['displacement_per_cycle_bl']: .6f} BL"
         f"   (lateral {d['lateral_displacement_per_cycle_bl']: .2e} BL)",

@@ -5,5 +5,7 @@ from .circle import CircleGait
 from .fourier import FourierGait
 from .shifted import PhaseShifted
 from .sampled import SampledGait
+from .gait_csv import read_gait_csv, write_gait_csv
 
-__all__ = ["Gait", "CircleGait", "FourierGait", "SampledGait", "PhaseShifted", "check_joint_limits"]
+__all__ = ["Gait", "CircleGait", "FourierGait", "SampledGait", "PhaseShifted", "check_joint_limits", "read_gait_csv",
+           "write_gait_csv"]

@@ -136,8 +136,12 @@ def exact_motion(body: Body, medium: Medium, gait: Gait, n_steps: int = 128) -> 
 
 
 def line_integral(connection: Callable[[np.ndarray], np.ndarray], gait: Gait, n: int = 128) -> np.ndarray:
-    """``int_0^T A(alpha) alpha_dot dt`` (3,) by the periodic trapezoid rule with ``n`` samples."""
-    t, a, ad = gait.sample(n)
+    """``int_0^T A(alpha) alpha_dot dt`` (3,) by the periodic midpoint rule with ``n`` samples at
+    ``t = (k + 1/2) T / n`` (as accurate as the trapezoid rule for smooth gaits, spectrally; for a
+    piecewise-linear :class:`~swimkit.gaits.SampledGait` whose sample count divides ``n``, the
+    midpoint rule on every piece, second order, where samples at the kinks would be first order)."""
+    t = (np.arange(n) + 0.5) * (gait.period / n)
+    a, ad = gait.shape(t), gait.velocity(t)
     A = connection(a)
     return np.einsum("nkj,nj->k", A, ad) * (gait.period / n)
 

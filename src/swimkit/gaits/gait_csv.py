@@ -1,0 +1,82 @@
+"""A closed gait as a CSV file: the loop sampled evenly in time over one period.
+
+Format (what ``swimkit explore`` exports and ``swimkit simulate --gait FILE.csv`` reads): lines
+starting with ``#`` are comments; a header row names the columns; ``alpha1_deg`` and
+``alpha2_deg`` (one per joint, ``alpha<i>_deg``, degrees) are required, ``t_s`` (s) is optional.
+Rows are the samples ``t_k = k T / n``, ``k = 0 .. n - 1`` of one period (the loop is closed from
+the last row back to the first; a last row equal to the first is dropped). With ``t_s`` the
+samples must be evenly spaced from its first value and the period is ``T = n dt``; without it the
+period is given by the reader's ``period``. The gait is the periodic piecewise-linear
+interpolation of the samples (:class:`~swimkit.gaits.sampled.SampledGait`).
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import InputError
+from .sampled import SampledGait
+
+#: Relative tolerance on the spacing of ``t_s``.
+SPACING_RTOL = 1e-6
+
+
+def read_gait_csv(path, period: float | None = None) -> SampledGait:
+    """The :class:`SampledGait` of the CSV file ``path`` (module docstring); ``period`` (s), if
+    given, overrides the period of the file's ``t_s`` (the loop is the same, traversed in that time)."""
+    p = Path(path)
+    try:
+        text = p.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise InputError(f"gait file {p}: cannot read ({exc.strerror or exc})", "gait") from None
+    rows = [r for r in csv.reader(line for line in text.splitlines() if line.strip() and not line.lstrip().startswith("#"))]
+    if not rows:
+        raise InputError(f"gait file {p} has no header row (t_s, alpha1_deg, alpha2_deg)", "gait")
+    header = [h.strip() for h in rows[0]]
+    joints = []
+    i = 1
+    while f"alpha{i}_deg" in header:
+        joints.append(header.index(f"alpha{i}_deg"))
+        i += 1
+    if len(joints) < 1:
+        raise InputError(f"gait file {p}: the header must name alpha1_deg, alpha2_deg (got {', '.join(header)})", "gait")
+    body = rows[1:]
+    try:
+        values = np.array([[float(r[j]) for j in joints] for r in body], float).reshape(len(body), len(joints))
+        t = np.array([float(r[header.index("t_s")]) for r in body]) if "t_s" in header else None
+    except (ValueError, IndexError):
+        raise InputError(f"gait file {p}: every row needs a number in each column {', '.join(header)}", "gait") from None
+    if not np.all(np.isfinite(values)) or (t is not None and not np.all(np.isfinite(t))):
+        raise InputError(f"gait file {p}: angles and times must be finite numbers", "gait")
+    if values.shape[0] > 3 and np.allclose(values[-1], values[0], atol=1e-9, rtol=0.0):
+        values = values[:-1]  # a closing row repeating the first
+        t = None if t is None else t[:-1]
+    n = values.shape[0]
+    if n < 3:
+        raise InputError(f"gait file {p}: a closed loop needs at least 3 samples, got {n}", "gait")
+    file_period = None
+    if t is not None:
+        dt = np.diff(t)
+        step = (t[-1] - t[0]) / (n - 1)
+        if step <= 0 or np.max(np.abs(dt - step)) > SPACING_RTOL * step:
+            raise InputError(f"gait file {p}: t_s must increase in even steps (one sample per T/n); got steps from "
+                             f"{dt.min():.6g} to {dt.max():.6g} s", "gait")
+        file_period = n * step
+    T = period if period is not None else file_period
+    if T is None:
+        raise InputError(f"gait file {p} has no t_s column: give the period", "gait")
+    return SampledGait(np.radians(values), float(T))
+
+
+def write_gait_csv(path, gait: SampledGait) -> None:
+    """Write ``gait``'s samples as a gait CSV (module docstring)."""
+    n = gait.values.shape[0]
+    cols = [f"alpha{i + 1}_deg" for i in range(gait.n_joints)]
+    lines = ["# swimkit gait: a closed loop sampled evenly in time over one period", ",".join(["t_s"] + cols)]
+    for k in range(n):
+        lines.append(",".join([repr(gait.period * k / n)] + [repr(float(math.degrees(v))) for v in gait.values[k]]))
+    Path(path).write_text("\n".join(lines) + "\n", encoding="utf-8")
