@@ -97,7 +97,7 @@
 
   // Net motion per cycle of the closed polygon points_deg [[a1, a2], ...] (deg): line integral of
   // the connection and (granular) the direction-aware line integral, three Gauss-Legendre points
-  // per segment. Units: BL and rad.
+  // on every piece of a segment (pieces of at most half a grid cell). Units: BL and rad.
   function predict(pointsDeg) {
     var pts = (pointsDeg || []).map(function (p) { return [Number(p[0]), Number(p[1])]; });
     var res = { points: pts.length, displacement_bl: NaN, lateral_bl: NaN, rotation_rad: NaN, direction_aware: null,
@@ -116,8 +116,11 @@
       var x0 = p0[0] * DEG, y0 = p0[1] * DEG, dx = (p1[0] - p0[0]) * DEG, dy = (p1[1] - p0[1]) * DEG;
       var len = Math.hypot(dx, dy); if (len === 0) continue;
       var phi = Math.atan2(dy, dx);
-      for (var g = 0; g < 3; g++) {
-        var x = x0 + GL[g][0] * dx, y = y0 + GL[g][0] * dy, w = GL[g][1];
+      // pieces no longer than half a grid cell along either axis, three Gauss points on each
+      var pieces = Math.max(1, Math.ceil(Math.max(Math.abs(dx), Math.abs(dy)) / (0.5 * hstep)));
+      for (var q = 0; q < pieces; q++) for (var g = 0; g < 3; g++) {
+        var u = (q + GL[g][0]) / pieces, w = GL[g][1] / pieces;
+        var x = x0 + u * dx, y = y0 + u * dy;
         splineEval(conn, x, y, A);
         for (var r = 0; r < 3; r++) line[r] += w * (A[2 * r] * dx + A[2 * r + 1] * dy);
         if (dir) { var X = directionalX(x, y, phi); for (r = 0; r < 3; r++) da[r] += w * len * X[r]; }
