@@ -130,7 +130,8 @@ gait_choice.__name__ = "gait"
 
 def circle_only(text: str) -> str:
     if text != "circle":
-        raise argparse.ArgumentTypeError(f"must be circle, got {text!r}")
+        raise argparse.ArgumentTypeError(f"must be circle here (a CSV gait file is taken by swimkit simulate with "
+                                         f"rigid joints), got {text!r}")
     return text
 
 
@@ -144,14 +145,13 @@ def gait_file(args) -> str | None:
 
 
 def add_gait(p: argparse.ArgumentParser, amplitude_help: str = "", files: bool = False) -> None:
-    """The commanded gait (``files``: ``--gait`` also takes a CSV gait file, prescribed shapes only)."""
+    """The commanded gait (``files``: ``--gait`` also takes a CSV gait file; the help is the same
+    in every command, the value check differs)."""
     g = p.add_argument_group("gait")
-    g.add_argument("--gait", type=gait_choice if files else circle_only, default=None,
-                   metavar="circle|FILE.csv" if files else "circle",
-                   help="commanded gait family; circle: psi1 = A cos(2 pi t/T), psi2 = A sin(2 pi t/T)"
-                        + ("; or FILE.csv: a closed loop sampled evenly in time (columns t_s, alpha1_deg, "
-                           "alpha2_deg; swimkit explore exports it), the prescribed shape of rigid joints"
-                           if files else "") + " (default: circle)")
+    g.add_argument("--gait", type=gait_choice if files else circle_only, default=None, metavar="circle|FILE.csv",
+                   help="commanded gait family; circle: psi1 = A cos(2 pi t/T), psi2 = A sin(2 pi t/T); FILE.csv "
+                        "(swimkit simulate with rigid joints): a closed loop sampled evenly in time, columns t_s, "
+                        "alpha1_deg, alpha2_deg, the prescribed shape (swimkit explore exports it) (default: circle)")
     g.add_argument("--amplitude", type=AMPLITUDE, default=None, metavar="DEG",
                    help=f"circle amplitude A, {_r(AMPLITUDE)} (default {DEFAULTS['amplitude']:g}, the paper's)"
                         + amplitude_help)
