@@ -380,8 +380,7 @@
 
   function csv(pointsDeg, period) {
     var pts = pointsDeg || state.points, T = period || parseFloat($("period").value) || D.period_s, k = pts.length;
-    var lines = ["# swimkit gait: a closed loop sampled evenly in time over one period (swimkit simulate --gait FILE.csv)",
-                 "t_s,alpha1_deg,alpha2_deg"];
+    var lines = ["t_s,alpha1_deg,alpha2_deg"];  // one header row, no comment (the project's CSV files)
     for (var i = 0; i < k; i++) lines.push((T * i / k).toPrecision(10) + "," + pts[i][0] + "," + pts[i][1]);
     return lines.join("\n") + "\n";
   }

@@ -1,8 +1,9 @@
 """A closed gait as a CSV file: the loop sampled evenly in time over one period.
 
-Format (what ``swimkit explore`` exports and ``swimkit simulate --gait FILE.csv`` reads): lines
-starting with ``#`` are comments; a header row names the columns; ``alpha1_deg`` and
-``alpha2_deg`` (one per joint, ``alpha<i>_deg``, degrees) are required, ``t_s`` (s) is optional.
+Format (what ``swimkit explore`` exports and ``swimkit simulate --gait FILE.csv`` reads): one
+header row naming the columns (lines starting with ``#`` are skipped when read, none is
+written); ``alpha1_deg`` and ``alpha2_deg`` (one per joint, ``alpha<i>_deg``, degrees) are
+required, ``t_s`` (s) is optional.
 Rows are the samples ``t_k = k T / n``, ``k = 0 .. n - 1`` of one period (the loop is closed from
 the last row back to the first; a last row equal to the first is dropped). With ``t_s`` the
 samples must be evenly spaced from its first value and the period is ``T = n dt``; without it the
@@ -76,7 +77,7 @@ def write_gait_csv(path, gait: SampledGait) -> None:
     """Write ``gait``'s samples as a gait CSV (module docstring)."""
     n = gait.values.shape[0]
     cols = [f"alpha{i + 1}_deg" for i in range(gait.n_joints)]
-    lines = ["# swimkit gait: a closed loop sampled evenly in time over one period", ",".join(["t_s"] + cols)]
+    lines = [",".join(["t_s"] + cols)]  # one header row, no comment line (loads with pandas.read_csv)
     for k in range(n):
         lines.append(",".join([repr(gait.period * k / n)] + [repr(float(math.degrees(v))) for v in gait.values[k]]))
     Path(path).write_text("\n".join(lines) + "\n", encoding="utf-8")
