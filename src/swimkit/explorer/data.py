@@ -51,7 +51,7 @@ class ExplorerConfig:
     Parameters
     ----------
     swimmer : SwimmerConfig
-        Body, medium and frame.
+        Body, medium and frame (default: the paper's robot in the granular preset).
     grid : int
         Grid points per joint axis of the fields (default 41: 4.5 deg spacing over +-90 deg).
     range_deg : float
@@ -72,7 +72,7 @@ class ExplorerConfig:
         Precompute the optimal loop in the joint box (stage 1 of the emergent-gait optimiser).
     """
 
-    swimmer: SwimmerConfig = field(default_factory=SwimmerConfig)
+    swimmer: SwimmerConfig = field(default_factory=lambda: SwimmerConfig(medium="granular"))
     grid: int = 41
     range_deg: float = 90.0
     directions: int = DEFAULT_DIRECTIONS
