@@ -89,10 +89,26 @@ def write_preset(path, medium: GranularMedium | None = None, joints: dict | None
     tmp.replace(path)
 
 
+def builtin_presets() -> dict:
+    """Presets swimkit ships, by name (``--preset NAME``): ``paper-claims``, the point of the
+    claims map where every mapped claim of the paper holds at once (docs/claims.md):
+    granular ``C_F/C_S = 0.25`` and ``gamma0 = 30 deg`` (anisotropy 4.46, the ratio Pal and
+    Kudrolli measured for plastic grains at their faster Froude number), skin stiffness 0.35
+    tau_ref, taut cables 50 tau_ref, slack ratio 1.5, stops at 75 deg."""
+    from ..experiments.claims import CLAIMS_PRESET
+
+    return {"paper-claims": CLAIMS_PRESET}
+
+
 def read_preset(path, base: GranularMedium | None = None) -> tuple[GranularMedium | None, dict]:
-    """The granular medium (``base``'s values where the file is silent) and the joint options."""
+    """The granular medium (``base``'s values where the file is silent) and the joint options;
+    ``path`` may also name a built-in preset (:func:`builtin_presets`)."""
     import tomllib
 
+    builtins = builtin_presets()
+    if str(path) in builtins:
+        medium, joints = builtins[str(path)]()
+        return medium, dict(joints)
     path = Path(path)
     try:
         data = tomllib.loads(path.read_text())

@@ -245,9 +245,11 @@ CABLE_PRESET_KEYS = ("k_skin", "k_cable", "slack_ratio", "joint_limit_deg")
 def add_preset(p: argparse.ArgumentParser) -> None:
     """``--preset FILE.toml``: a fitted model written by ``swimkit calibrate`` or ``swimkit drag``."""
     g = p.add_argument_group("preset")
-    g.add_argument("--preset", default=None, metavar="FILE.toml",
-                   help="a fitted model from swimkit calibrate or drag (path): its granular coefficients and "
-                        "its joint stiffnesses, slack ratio and joint limit, except options given here")
+    g.add_argument("--preset", default=None, metavar="FILE.toml|NAME",
+                   help="a fitted model from swimkit calibrate or drag (path), or the built-in 'paper-claims' "
+                        "(the parameters where the paper's claims hold together, docs/claims.md): its granular "
+                        "coefficients and its joint stiffnesses, slack ratio and joint limit, except options "
+                        "given here")
 
 
 def apply_preset(args, default_compliance: str) -> dict | None:

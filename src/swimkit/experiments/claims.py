@@ -186,6 +186,23 @@ class ClaimsMapConfig:
         return [replace(self.base, **dict(zip(names, combo))) for combo in itertools.product(*self.axes.values())]
 
 
+#: The point of the map where every mapped claim holds, with the margins measured at it (7 cycles,
+#: 2 discarded, 200 steps): deviation 0.093 at G = 0.25 (claim <= 0.10), 0.207 at G = 0.75
+#: (claim > 0.20), d(1)/d(0.25) = 0.66 (<= 0.80), d(1.25) ~ 0 (docs/claims.md).
+CLAIMS_PARAMETERS = CableParameters(slack_ratio=1.5, k_skin_rel=0.35, k_cable_rel=50.0, stops=True,
+                                    friction_ratio=0.25, gamma0_deg=30.0)
+
+
+def CLAIMS_PRESET() -> tuple[GranularMedium, dict]:
+    """``(medium, joint options in SI)`` of :data:`CLAIMS_PARAMETERS` (the built-in preset
+    ``paper-claims`` of ``--preset``; tau_ref = (C_S + C_F) L^2 with the paper's 0.10 m links)."""
+    p = CLAIMS_PARAMETERS
+    medium = p.medium(plastic_spheres_6mm())
+    tau = (medium.C_S + medium.C_F) * 0.10 ** 2
+    return medium, {"k_skin": p.k_skin_rel * tau, "k_cable": p.k_cable_rel * tau, "slack_ratio": p.slack_ratio,
+                    "joint_limit_deg": 75.0}
+
+
 def measure(params: CableParameters, config: ClaimsMapConfig) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """``(displacement per cycle BL, radial deviation, area fraction)`` at :data:`CLAIM_G` (one
     batched simulation of the six G values)."""
