@@ -51,7 +51,8 @@ class OptimizationStudyConfig:
         Amplitude of the circular command compared with, deg (paper: 60).
     polish_iterations : int
         SLSQP iterations of the end-to-end polish of the learned commands on the simulated
-        displacement (0 skips it).
+        displacement (0 skips it; default 20 as ``swimkit optimize``: at G = 1.25 the polish
+        reaches 0.81 of the rigid optimum, against 0.79 with 12).
     polish_below : float
         Polish only the G values whose learned command reaches less than this fraction of the
         rigid optimum.
@@ -64,7 +65,7 @@ class OptimizationStudyConfig:
     problem: EmergentProblem = field(default_factory=lambda: EmergentProblem(grid_points=31, refine_iterations=15))
     synthesis: SynthesisSettings = field(default_factory=lambda: SynthesisSettings(iterations=15))
     circle_amplitude_deg: float = 60.0
-    polish_iterations: int = 12
+    polish_iterations: int = 20
     polish_below: float = 0.9
     polish_max_rms_deg: float = 4.0
 

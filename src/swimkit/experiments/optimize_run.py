@@ -3,8 +3,20 @@ compliance setting, with the predicted and the simulated displacement.
 
 The joint model is the cable scheme at one G (default), a linear series spring, or rigid joints.
 The command is synthesised by :func:`swimkit.optimize.commands.synthesize_commands` (inverse
-dynamics for springs, learning by shooting for the cable scheme), and optionally improved by the
-end-to-end route (:func:`swimkit.optimize.commands.optimize_command_end_to_end`) for comparison.
+dynamics for springs, learning by shooting for the cable scheme). Where the synthesised command
+*falls short* (:func:`shortfall`: it reaches less than ``polish_below`` of the emergent optimum's
+exact displacement, or its realised gait leaves the joint box), it is polished end to end by
+default (``polish``): a second-order correction optimised on the simulated displacement with the
+joint box as a hard constraint and the realised gait kept within ``polish_max_rms_deg`` of the
+optimum (:func:`swimkit.optimize.commands.optimize_command_end_to_end`, as in the study behind
+Fig. optiR_1). ``end_to_end`` adds the unconstrained-shape end-to-end route.
+
+The command returned (:attr:`OptimizeResult.command`, ``command_*`` in :meth:`OptimizeResult.to_dict`,
+``command.csv``) is the best of these candidates inside the joint box, all verified by the same
+forward simulation (:func:`swimkit.optimize.commands.verify_commands`); ``command_route`` says
+which one it is, and the synthesised command's figures stay beside it (``synthesised_*``). If no
+candidate stays inside the box the synthesised command is returned and ``command_inside_box`` is
+False.
 """
 
 from __future__ import annotations
@@ -18,19 +30,37 @@ import numpy as np
 from ..errors import InputError
 from ..joints import JointModel, LinearSpring, RigidJoints
 from ..joints.base import torque_scale
-from ..optimize.commands import (EndToEndResult, SynthesisResult, SynthesisSettings, cable_joints_for_target,
-                                 optimize_command_end_to_end, synthesize_commands)
+from ..gaits import FourierGait
+from ..optimize.commands import (JOINT_LIMIT_TOLERANCE_DEG, CommandCheck, EndToEndResult, SynthesisResult,
+                                 SynthesisSettings, cable_joints_for_target, optimize_command_end_to_end,
+                                 synthesize_commands, verify_commands)
 from ..optimize.emergent import EmergentOptimum, EmergentProblem, optimize_emergent_gait
 from ..provenance import provenance
-from ..validation import check_nonnegative
+from ..validation import check_int, check_nonnegative, check_positive, check_range
 from .swimmer import SwimmerConfig
 
 COMPLIANCE = ("rigid", "spring", "cable")
+#: Names of the routes a returned command can come from (``command_route``).
+ROUTES = ("synthesised", "polished", "end-to-end")
 
 
 @dataclass(frozen=True)
 class OptimizeConfig:
-    """Parameters of ``swimkit optimize`` (SI inside; degrees only for ``joint_limit_deg``)."""
+    """Parameters of ``swimkit optimize`` (SI inside; degrees only for ``*_deg``).
+
+    Polish parameters
+    -----------------
+    polish : bool
+        Polish the synthesised command end to end where it falls short (:func:`shortfall`).
+    polish_below : float
+        The synthesised command falls short below this fraction of the emergent optimum's exact
+        displacement per cycle (dimensionless, in (0, 1]; default 0.9).
+    polish_iterations : int
+        SLSQP iterations of the polish (default 20: 91.6 % of the optimum at G = 1 in granular
+        media against 90.5 % with the study's 12, for about 2 s more).
+    polish_max_rms_deg : float
+        The polish keeps the realised gait within this RMS distance of the optimum, deg (default 4).
+    """
 
     swimmer: SwimmerConfig = field(default_factory=lambda: SwimmerConfig(medium="granular"))
     compliance: str = "cable"
@@ -43,11 +73,18 @@ class OptimizeConfig:
     problem: EmergentProblem = field(default_factory=lambda: EmergentProblem(grid_points=31, refine_iterations=15))
     synthesis: SynthesisSettings = field(default_factory=lambda: SynthesisSettings(iterations=15))
     end_to_end: bool = False
+    polish: bool = True
+    polish_below: float = 0.9
+    polish_iterations: int = 20
+    polish_max_rms_deg: float = 4.0
 
     def __post_init__(self) -> None:
         if self.compliance not in COMPLIANCE:
             raise InputError(f"compliance must be one of {COMPLIANCE}, got {self.compliance!r}", "compliance")
         check_nonnegative("G", self.G)
+        check_range("polish_below", self.polish_below, 0.0, 1.0, "", low_open=True)
+        check_int("polish_iterations", self.polish_iterations, 1, 1000)
+        check_positive("polish_max_rms_deg", self.polish_max_rms_deg, "deg")
         if self.end_to_end and self.compliance == "rigid":
             raise InputError("end_to_end needs compliant joints (compliance 'spring' or 'cable'), got "
                              "compliance 'rigid'", ("end_to_end", "compliance"))
@@ -55,10 +92,28 @@ class OptimizeConfig:
 
 @dataclass(frozen=True)
 class OptimizeResult:
-    """Optimum, synthesised command, its verification, and (optionally) the end-to-end route.
+    """Optimum, the returned command and its verification, and the routes it was chosen from.
 
-    ``provenance``: config, body, medium, joints, frame, swimkit version (no time stamp);
-    ``joints``: the joint model the command was synthesised for.
+    Attributes
+    ----------
+    command : FourierGait
+        The returned command psi(t), rad: the best candidate inside the joint box (module docstring).
+    check : CommandCheck
+        Its forward verification (:func:`~swimkit.optimize.commands.verify_commands`).
+    route : str
+        Which candidate it is, one of :data:`ROUTES`.
+    synthesis : SynthesisResult
+        The synthesised command and its verification (same protocol as ``check``).
+    polish_reason : str or None
+        Why the synthesised command falls short (:func:`shortfall`), None if it does not.
+    polished : EndToEndResult or None
+        The polish, if it ran; ``polished_check`` its verification by the common protocol.
+    end_to_end : EndToEndResult or None
+        The end-to-end comparison route (``config.end_to_end``); ``end_to_end_check`` likewise.
+    provenance : dict
+        Config, body, medium, joints, frame, swimkit version (no time stamp).
+    joints : JointModel
+        The joint model the command was synthesised for and verified through.
     """
 
     config: OptimizeConfig
@@ -68,37 +123,65 @@ class OptimizeResult:
     elapsed_s: float
     provenance: dict
     joints: JointModel | None = None
+    command: FourierGait | None = None
+    check: CommandCheck | None = None
+    route: str = "synthesised"
+    polish_reason: str | None = None
+    polished: EndToEndResult | None = None
+    polished_check: CommandCheck | None = None
+    end_to_end_check: CommandCheck | None = None
+
+    @property
+    def inside_box(self) -> bool:
+        """Whether the returned command's realised gait stays inside the joint box (+ tolerance)."""
+        return bool(self.check.inside_box(self.config.joint_limit_deg)[0])
 
     def to_dict(self) -> dict:
         """The ``--json`` object (keys documented in the README)."""
-        o, s = self.optimum, self.synthesis
-        g, c = o.gait, s.commands[0]
+        o, s, c = self.optimum, self.synthesis, self.check
+        limit = self.config.joint_limit_deg
         out = {
             "optimal_displacement_per_cycle_bl": o.score.exact_bl,
             "optimal_first_order_displacement_per_cycle_bl": o.score.first_order_bl,
             "optimal_rotation_per_cycle_rad": o.score.rotation_rad,
-            "command_displacement_per_cycle_bl": float(s.displacement_mean[0]),
-            "command_displacement_per_cycle_std_bl": float(s.displacement_std[0]),
-            "command_rotation_per_cycle_rad": float(s.rotation[0]),
-            "shape_rms_error_deg": float(s.rms_error_deg[0]),
+            "command_route": self.route,
+            "command_displacement_per_cycle_bl": float(c.displacement_mean[0]),
+            "command_displacement_per_cycle_std_bl": float(c.displacement_std[0]),
+            "command_fraction_of_optimum": float(c.displacement_mean[0] / o.score.exact_bl),
+            "command_rotation_per_cycle_rad": float(c.rotation[0]),
+            "shape_rms_error_deg": float(c.rms_error_deg[0]),
+            "command_max_abs_alpha_deg": float(c.max_abs_alpha_deg[0]),
+            "command_inside_box": self.inside_box,
+            "joint_limit_deg": limit,
+            "joint_limit_tolerance_deg": JOINT_LIMIT_TOLERANCE_DEG,
+            "synthesised_displacement_per_cycle_bl": float(s.displacement_mean[0]),
+            "synthesised_fraction_of_optimum": float(s.displacement_mean[0] / o.score.exact_bl),
+            "synthesised_shape_rms_error_deg": float(s.rms_error_deg[0]),
+            "synthesised_max_abs_alpha_deg": float(s.max_abs_alpha_deg[0]),
+            "synthesised_inside_box": bool(s.max_abs_alpha_deg[0] <= limit + JOINT_LIMIT_TOLERANCE_DEG),
+            "polish": self.config.polish,
+            "polish_reason": self.polish_reason,
+            "polished_displacement_per_cycle_bl": (float(self.polished_check.displacement_mean[0])
+                                                   if self.polished_check is not None else None),
             "max_abs_alpha_deg": [math.degrees(a) for a in o.max_abs_alpha],
             "circle_displacement_per_cycle_bl": o.circle.exact_bl,
             "square_displacement_per_cycle_bl": o.square.exact_bl,
             "synthesis_method": s.method,
-            "emergent_fourier_deg": _fourier_dict(g),
-            "command_fourier_deg": _fourier_dict(c),
+            "emergent_fourier_deg": _fourier_dict(o.gait),
+            "command_fourier_deg": _fourier_dict(self.command),
+            "synthesised_fourier_deg": _fourier_dict(s.commands[0]),
             "compliance": self.config.compliance,
             "G": self.config.G if self.config.compliance == "cable" else None,
             "elapsed_s": self.elapsed_s,
         }
         if self.end_to_end is not None:
-            e = self.end_to_end
-            inside = bool(e.inside_box[0])
+            e = self.end_to_end_check
+            inside = bool(e.inside_box(limit)[0])
             # Only a gait inside the box is a result; outside it the displacement is not reported.
             out["end_to_end_displacement_per_cycle_bl"] = float(e.displacement_mean[0]) if inside else None
             out["end_to_end_inside_box"] = inside
             out["end_to_end_max_abs_alpha_deg"] = float(e.max_abs_alpha_deg[0])
-            out["end_to_end_joint_limit_tolerance_deg"] = e.tolerance_deg
+            out["end_to_end_joint_limit_tolerance_deg"] = self.end_to_end.tolerance_deg
             out["end_to_end_shape_rms_error_deg"] = float(e.rms_error_deg[0])
         out["provenance"] = self.provenance
         return out
@@ -109,12 +192,50 @@ def _fourier_dict(g) -> dict:
             "cos": np.degrees(g.cos_coefficients).tolist(), "sin": np.degrees(g.sin_coefficients).tolist()}
 
 
-def run(config: OptimizeConfig) -> OptimizeResult:
-    """Optimise the emergent gait, synthesise its command, verify it (and the end-to-end route)."""
+def shortfall(displacement_bl: float, max_abs_alpha_deg: float, optimum_bl: float, config: OptimizeConfig) -> str | None:
+    """Why a synthesised command falls short, or None if it does not.
+
+    It falls short if its verified displacement per cycle is below ``config.polish_below`` times
+    the emergent optimum's exact displacement (``optimum_bl``, BL), or if its realised peak
+    |alpha_i| (deg) passes the joint box by more than
+    :data:`~swimkit.optimize.commands.JOINT_LIMIT_TOLERANCE_DEG`.
+    """
+    reasons = []
+    if displacement_bl < config.polish_below * optimum_bl:
+        reasons.append(f"{displacement_bl / optimum_bl:.3f} of the optimum < {config.polish_below:g}")
+    if max_abs_alpha_deg > config.joint_limit_deg + JOINT_LIMIT_TOLERANCE_DEG:
+        reasons.append(f"peak |alpha| {max_abs_alpha_deg:.2f} deg outside the {config.joint_limit_deg:g} deg box")
+    return "; ".join(reasons) or None
+
+
+def _choose(candidates: list[tuple[str, FourierGait, CommandCheck]], limit_deg: float) -> int:
+    """Index of the candidate of largest verified displacement inside the box; the first (the
+    synthesised command) if none is inside. A later candidate replaces an earlier one only if it
+    is better by more than 1e-9 relative (a polish that ended on its starting command returns
+    the synthesised command, named as such)."""
+    best = None
+    for k, (_, _, c) in enumerate(candidates):
+        if not c.inside_box(limit_deg)[0]:
+            continue
+        d = float(c.displacement_mean[0])
+        if best is None or d > candidates[best][2].displacement_mean[0] + 1e-9 * abs(d):
+            best = k
+    return 0 if best is None else best
+
+
+def run(config: OptimizeConfig, progress=None) -> OptimizeResult:
+    """Optimise the emergent gait, synthesise its command, polish it where it falls short, verify
+    every candidate the same way and return the best inside the box (module docstring).
+
+    ``progress(stage)``, if given, is called with the name of each stage as it starts
+    (``"emergent optimum"``, ``"synthesis"``, ``"polish"``, ``"end-to-end"``).
+    """
     t0 = time.perf_counter()
+    say = progress if progress is not None else (lambda stage: None)
     body, medium = config.swimmer.build()
     limit = math.radians(config.joint_limit_deg)
     problem = config.problem if config.problem.joint_limit == limit else _with_limit(config.problem, limit)
+    say("emergent optimum")
     optimum = optimize_emergent_gait(body, medium, problem)
     if config.compliance == "cable":
         joints = cable_joints_for_target(optimum.gait, config.G, medium, body.link_length, k_skin=config.k_skin,
@@ -125,15 +246,38 @@ def run(config: OptimizeConfig) -> OptimizeResult:
         joints = LinearSpring(K=K)
     else:
         joints = RigidJoints()
-    synth = synthesize_commands(body, medium, joints, optimum.gait, config.synthesis)
-    e2e = None
+    say("synthesis")
+    st = config.synthesis
+    synth = synthesize_commands(body, medium, joints, optimum.gait, st)
+    learned = CommandCheck(synth.displacement_mean, synth.displacement_std, synth.rotation, synth.rms_error_deg,
+                           synth.max_abs_alpha_deg, synth.realised)
+    candidates = [("synthesised", synth.commands[0], learned)]
+    reason = shortfall(float(synth.displacement_mean[0]), float(synth.max_abs_alpha_deg[0]), optimum.score.exact_bl,
+                       config)
+    polished = polished_check = None
+    if config.polish and reason is not None and not joints.is_rigid:
+        say("polish")
+        polished = optimize_command_end_to_end(body, medium, joints, synth.commands, order=2, joint_limit=limit,
+                                               iterations=config.polish_iterations, steps_per_cycle=st.steps_per_cycle,
+                                               target=optimum.gait, max_rms_deg=config.polish_max_rms_deg,
+                                               verify_cycles=st.verify_cycles, verify_discard=st.discard)
+        polished_check = verify_commands(body, medium, joints, polished.commands, optimum.gait, st.steps_per_cycle,
+                                         st.verify_cycles, st.discard)
+        candidates.append(("polished", polished.commands[0], polished_check))
+    e2e = e2e_check = None
     if config.end_to_end:
+        say("end-to-end")
         e2e = optimize_command_end_to_end(body, medium, joints, synth.commands, order=2, joint_limit=limit,
-                                          steps_per_cycle=config.synthesis.steps_per_cycle, target=optimum.gait,
-                                          verify_cycles=config.synthesis.verify_cycles,
-                                          verify_discard=config.synthesis.discard)
+                                          steps_per_cycle=st.steps_per_cycle, target=optimum.gait,
+                                          verify_cycles=st.verify_cycles, verify_discard=st.discard)
+        e2e_check = verify_commands(body, medium, joints, e2e.commands, optimum.gait, st.steps_per_cycle,
+                                    st.verify_cycles, st.discard)
+        candidates.append(("end-to-end", e2e.commands[0], e2e_check))
+    route, command, check = candidates[_choose(candidates, config.joint_limit_deg)]
     record = provenance(config=config, body=body, medium=medium, joints=joints, frame=body.frame)
-    return OptimizeResult(config, optimum, synth, e2e, time.perf_counter() - t0, record, joints)
+    return OptimizeResult(config, optimum, synth, e2e, time.perf_counter() - t0, record, joints, command=command,
+                          check=check, route=route, polish_reason=reason, polished=polished,
+                          polished_check=polished_check, end_to_end_check=e2e_check)
 
 
 def _with_limit(problem: EmergentProblem, limit: float) -> EmergentProblem:
@@ -150,19 +294,21 @@ def write_outputs(result: OptimizeResult, out_dir) -> list:
     from ..robot import robot_commands
 
     out_dir = Path(out_dir)
-    cmd = result.synthesis.commands[0]
+    cmd = result.command
     n = result.config.synthesis.steps_per_cycle
     t = np.arange(n + 1) * cmd.period / n
     path = out_dir / "command.csv"
     with open(path, "w", newline="") as fh:
-        fh.write(f"# swimkit {result.provenance['swimkit_version']} optimised command ({result.synthesis.method}); "
+        fh.write(f"# swimkit {result.provenance['swimkit_version']} optimised command ({result.route}); "
                  "angles in deg\n")
         w = csv.writer(fh)
         w.writerow(["t_s", "psi1_deg", "psi2_deg", "alpha1_target_deg", "alpha2_target_deg"])
         psi = np.degrees(cmd.shape(t))
         target = np.degrees(result.optimum.gait.shape(t))
         for k in range(t.size):
-            w.writerow([f"{t[k]:.6g}"] + [f"{v:.6g}" for v in (*psi[k], *target[k])])
+            # 12 significant digits: the written command simulates to the reported displacement
+            # (1e-6 relative and better; tests/test_optimize_polish.py).
+            w.writerow([f"{t[k]:.12g}"] + [f"{v:.12g}" for v in (*psi[k], *target[k])])
     paths = [path]
     if result.config.compliance == "cable":
         joints = result.joints
@@ -182,12 +328,21 @@ OUTPUTS = ("command.csv", "cable_commands.csv")
 def format_summary(result: OptimizeResult) -> str:
     """Readable summary (BL per cycle, degrees)."""
     d = result.to_dict()
-    lines = [f"optimal emergent gait: {d['optimal_displacement_per_cycle_bl']:.4f} BL/cycle exact "
+    opt = d["optimal_displacement_per_cycle_bl"]
+    lines = [f"optimal emergent gait: {opt:.4f} BL/cycle exact "
              f"({d['optimal_first_order_displacement_per_cycle_bl']:.4f} first order), peak |alpha| "
              f"{', '.join(f'{a:.1f}' for a in d['max_abs_alpha_deg'])} deg; circle {d['circle_displacement_per_cycle_bl']:.4f}, "
              f"square {d['square_displacement_per_cycle_bl']:.4f}",
-             f"command ({d['synthesis_method']}): {d['command_displacement_per_cycle_bl']:.4f} BL/cycle simulated, "
-             f"shape RMS error {d['shape_rms_error_deg']:.2f} deg"]
+             f"synthesised command ({d['synthesis_method']}): {d['synthesised_displacement_per_cycle_bl']:.4f} "
+             f"BL/cycle simulated ({d['synthesised_fraction_of_optimum']:.1%} of the optimum), shape RMS error "
+             f"{d['synthesised_shape_rms_error_deg']:.2f} deg, peak |alpha| {d['synthesised_max_abs_alpha_deg']:.2f} deg"]
+    if d["polish_reason"] is None:
+        lines.append(f"no polish needed (at least {result.config.polish_below:g} of the optimum, inside the box)")
+    elif not d["polish"]:
+        lines.append(f"falls short ({d['polish_reason']}); polish skipped")
+    else:
+        lines.append(f"falls short ({d['polish_reason']}): polished end to end to "
+                     f"{d['polished_displacement_per_cycle_bl']:.4f} BL/cycle")
     if "end_to_end_inside_box" in d:
         peak = (f"peak |alpha| {d['end_to_end_max_abs_alpha_deg']:.2f} deg (box {result.config.joint_limit_deg:g} "
                 f"+ {d['end_to_end_joint_limit_tolerance_deg']:g} deg), shape RMS error "
@@ -196,6 +351,12 @@ def format_summary(result: OptimizeResult) -> str:
             lines.append(f"end-to-end route: {d['end_to_end_displacement_per_cycle_bl']:.4f} BL/cycle simulated, {peak}")
         else:
             lines.append(f"end-to-end route: no command found inside the joint box; {peak}")
+    box = (f"inside the {d['joint_limit_deg']:g} deg box" if d["command_inside_box"] else
+           f"OUTSIDE the {d['joint_limit_deg']:g} deg box (+ {d['joint_limit_tolerance_deg']:g} deg): no candidate "
+           "stays inside")
+    lines.append(f"command ({d['command_route']}): {d['command_displacement_per_cycle_bl']:.4f} BL/cycle simulated "
+                 f"({d['command_fraction_of_optimum']:.1%} of the optimum), shape RMS error "
+                 f"{d['shape_rms_error_deg']:.2f} deg, peak |alpha| {d['command_max_abs_alpha_deg']:.2f} deg, {box}")
     for name, key in (("emergent", "emergent_fourier_deg"), ("command", "command_fourier_deg")):
         f = d[key]
         lines.append(f"{name} Fourier (deg): constant {np.round(f['constant'], 2).tolist()}")

@@ -121,6 +121,79 @@ class SynthesisResult:
     t: np.ndarray
     method: str
     elapsed_s: float
+    max_abs_alpha_deg: np.ndarray | None = None
+
+
+#: How far (deg) a realised joint angle may pass the joint limit and still count as inside the
+#: box. The robot's stops are one-sided springs 20 times stiffer than a taut cable
+#: (:data:`swimkit.joints.cable.STOP_STIFFNESS_REL`), so a joint held at a stop deflects slightly:
+#: the learned commands press them by 0.05-0.1 deg. 0.25 deg (4.4e-3 rad, about 4 tau_ref of stop
+#: torque) admits that deflection but not a command that drives the joint into the stop (the
+#: penalised end-to-end route reported 75.3-76.9 deg against 75).
+JOINT_LIMIT_TOLERANCE_DEG = 0.25
+
+
+@dataclass(frozen=True)
+class CommandCheck:
+    """Forward verification of commands (:func:`verify_commands`), one entry per row.
+
+    Attributes
+    ----------
+    displacement_mean, displacement_std : array (B,)
+        Forward displacement per kept cycle (mean, spread), BL.
+    rotation : array (B,)
+        Net rotation per kept cycle, rad.
+    rms_error_deg : array (B,)
+        RMS distance of the realised gait from the target over the last cycle, deg.
+    max_abs_alpha_deg : array (B,)
+        Peak |alpha_i| of the realised gait over the kept cycles, deg.
+    realised : array (B, n + 1, 2)
+        The realised gait over the last cycle, rad.
+    """
+
+    displacement_mean: np.ndarray
+    displacement_std: np.ndarray
+    rotation: np.ndarray
+    rms_error_deg: np.ndarray
+    max_abs_alpha_deg: np.ndarray
+    realised: np.ndarray
+
+    def inside_box(self, joint_limit_deg: float, tolerance_deg: float | None = None) -> np.ndarray:
+        """Whether each realised gait stays inside the box, ``max |alpha_i| <= joint_limit_deg +
+        tolerance_deg`` (default tolerance :data:`JOINT_LIMIT_TOLERANCE_DEG`), (B,) bool."""
+        tol = JOINT_LIMIT_TOLERANCE_DEG if tolerance_deg is None else tolerance_deg
+        return self.max_abs_alpha_deg <= joint_limit_deg + tol
+
+
+def verify_commands(body: Body, medium: Medium, joints: JointModel, commands: list[Gait], target: Gait,
+                    steps_per_cycle: int = 200, cycles: int = 7, discard: int = 2) -> CommandCheck:
+    """Simulate ``commands`` through ``joints`` and measure what they realise.
+
+    The verification protocol of every command swimkit reports: ``cycles`` cycles of
+    ``steps_per_cycle`` steps from the target's initial shape ``alpha0 = target(0)``, the first
+    ``discard`` dropped as transient. For rigid joints the shape is the command, which repeats
+    identically from its own initial shape: one cycle, none dropped. A user who simulates a
+    written command the same way gets the same numbers.
+    """
+    nb = joints.batch_size or 1
+    if len(commands) != nb:
+        raise InputError(f"need one command per joint-model row ({nb}), got {len(commands)}")
+    check_int("steps_per_cycle", steps_per_cycle, 16)
+    check_int("cycles", cycles, 1, 100)
+    check_int("discard", discard, 0, cycles - 1)
+    n = steps_per_cycle
+    a_star = target.shape(np.arange(n + 1) * target.period / n)
+    if joints.is_rigid:
+        cycles, discard, alpha0 = 1, 0, None
+    else:
+        alpha0 = np.broadcast_to(a_star[0], (nb, 2))
+    tr = simulate(body, medium, joints, commands, cycles=cycles, steps_per_cycle=n, alpha0=alpha0)
+    sl = tr.last_cycle()
+    mean, std = tr.displacement_per_cycle(discard)
+    return CommandCheck(displacement_mean=mean, displacement_std=std, rotation=tr.rotation_per_cycle(discard),
+                        rms_error_deg=_rms_deg(tr.alpha[:, sl], a_star[None]),
+                        max_abs_alpha_deg=np.degrees(np.max(np.abs(tr.alpha[:, n * discard:]), axis=(1, 2))),
+                        realised=tr.alpha[:, sl])
 
 
 def _rms_deg(alpha: np.ndarray, target: np.ndarray) -> np.ndarray:
@@ -186,30 +259,16 @@ def synthesize_commands(body: Body, medium: Medium, joints: JointModel, target: 
                 # of motion (the granular map depends on the direction of alpha_dot, not only on the path).
                 update = update + settings.derivative_gain * np.gradient(err, t, axis=1)[:, :-1]
             commands = _project(t[:-1], current + settings.gain * update, settings.order, T)
-    if joints.is_rigid:
-        # A prescribed shape repeats identically and has no transient: one cycle is every cycle
-        # (and the initial shape is the command's, so alpha0 is not set).
-        verify_cycles, discard, alpha0 = 1, 0, None
-    else:
-        verify_cycles, discard, alpha0 = settings.verify_cycles, settings.discard, np.broadcast_to(a_star[0], (nb, 2))
-    tr = simulate(body, medium, joints, commands, cycles=verify_cycles, steps_per_cycle=n, alpha0=alpha0)
-    sl = tr.last_cycle()
-    mean, std = tr.displacement_per_cycle(discard)
-    rms = _rms_deg(tr.alpha[:, sl], a_star[None])
-    hist = np.array(history) if history else rms[None]
-    return SynthesisResult(commands=commands, displacement_mean=mean, displacement_std=std,
-                           rotation=tr.rotation_per_cycle(discard), rms_error_deg=rms,
-                           history_deg=hist, realised=tr.alpha[:, sl], t=t, method=method,
-                           elapsed_s=time.perf_counter() - start)
-
-
-#: How far (deg) a realised joint angle may pass the joint limit and still count as inside the
-#: box. The robot's stops are one-sided springs 20 times stiffer than a taut cable
-#: (:data:`swimkit.joints.cable.STOP_STIFFNESS_REL`), so a joint held at a stop deflects slightly:
-#: the learned commands press them by 0.05-0.1 deg. 0.25 deg (4.4e-3 rad, about 4 tau_ref of stop
-#: torque) admits that deflection but not a command that drives the joint into the stop (the
-#: penalised end-to-end route reported 75.3-76.9 deg against 75).
-JOINT_LIMIT_TOLERANCE_DEG = 0.25
+    # A prescribed shape (rigid joints) repeats identically and has no transient: verify_commands
+    # simulates one cycle from the command's own initial shape.
+    check = verify_commands(body, medium, joints, commands, target, steps_per_cycle=n,
+                            cycles=settings.verify_cycles, discard=settings.discard)
+    hist = np.array(history) if history else check.rms_error_deg[None]
+    return SynthesisResult(commands=commands, displacement_mean=check.displacement_mean,
+                           displacement_std=check.displacement_std, rotation=check.rotation,
+                           rms_error_deg=check.rms_error_deg, history_deg=hist, realised=check.realised, t=t,
+                           method=method, elapsed_s=time.perf_counter() - start,
+                           max_abs_alpha_deg=check.max_abs_alpha_deg)
 
 
 @dataclass(frozen=True)

@@ -1,0 +1,166 @@
+"""``optimize`` returns the best command it finds inside the joint box: the synthesised (learned)
+command, polished end to end where it falls short, all outputs describing that one command."""
+
+import math
+
+import numpy as np
+import pytest
+
+from swimkit.dynamics.forward import simulate
+from swimkit.experiments import optimize_run
+from swimkit.experiments.optimize_run import OptimizeConfig, shortfall
+from swimkit.gaits import FourierGait
+from swimkit.experiments.swimmer import SwimmerConfig
+from swimkit.optimize.commands import JOINT_LIMIT_TOLERANCE_DEG, CommandCheck, SynthesisSettings
+from swimkit.optimize.emergent import EmergentProblem
+
+
+@pytest.fixture(scope="module")
+def default_run():
+    """``optimize`` at G = 1 in granular media (the paper's robot) with the default polish, on a
+    coarser optimum (21-point field, 8 refinement iterations) and 6 learning and 6 polish
+    iterations, to keep the test short (the full defaults: the slow test below)."""
+    return optimize_run.run(OptimizeConfig(G=1.0, problem=EmergentProblem(grid_points=21, refine_iterations=8),
+                                           synthesis=SynthesisSettings(iterations=6), polish_iterations=6))
+
+
+@pytest.fixture(scope="module")
+def cheap_runs():
+    """A coarse run (4 elements per link, order-2 optimum without refinement, 3 learning
+    iterations, 100 steps per cycle) with and without the polish."""
+    cfg = OptimizeConfig(G=1.0, swimmer=SwimmerConfig(medium="granular", elements_per_link=4),
+                         problem=EmergentProblem(grid_points=15, order=2, starts=2, refine=False),
+                         synthesis=SynthesisSettings(iterations=3, steps_per_cycle=100, verify_cycles=4, discard=1),
+                         polish_iterations=4)
+    from dataclasses import replace
+
+    return optimize_run.run(cfg), optimize_run.run(replace(cfg, polish=False))
+
+
+def test_default_command_reaches_ninety_percent_of_the_rigid_optimum_inside_the_box(default_run):
+    r = default_run
+    d = r.to_dict()
+    opt = d["optimal_displacement_per_cycle_bl"]
+    # the learned command falls short at G = 1 (83 % of the optimum), so the polish ran ...
+    assert d["synthesised_fraction_of_optimum"] < 0.9 and "of the optimum" in d["polish_reason"]
+    assert d["command_route"] == "polished"
+    # ... and the returned command reaches at least 90 % of the rigid optimum, inside the box
+    assert d["command_displacement_per_cycle_bl"] >= 0.9 * opt
+    assert d["command_displacement_per_cycle_bl"] > d["synthesised_displacement_per_cycle_bl"]
+    assert d["command_inside_box"] is True
+    assert d["command_max_abs_alpha_deg"] <= 75.0 + JOINT_LIMIT_TOLERANCE_DEG
+    # every command_* figure describes the returned command
+    assert d["command_displacement_per_cycle_bl"] == float(r.check.displacement_mean[0])
+    assert d["shape_rms_error_deg"] == float(r.check.rms_error_deg[0])
+    assert d["command_fourier_deg"]["cos"] == np.degrees(r.command.cos_coefficients).tolist()
+    assert d["command_fourier_deg"] != d["synthesised_fourier_deg"]
+
+
+def _read_command_csv(path):
+    """command.csv as arrays (t, psi (n + 1, 2) deg, target (n + 1, 2) deg), whether or not it has a
+    leading comment line."""
+    import csv
+
+    with open(path, newline="") as fh:
+        rows = list(csv.reader(line for line in fh if not line.startswith("#")))
+    col = {name: k for k, name in enumerate(rows[0])}
+    data = np.array(rows[1:], float)
+    return (data[:, col["t_s"]], data[:, [col["psi1_deg"], col["psi2_deg"]]],
+            data[:, [col["alpha1_target_deg"], col["alpha2_target_deg"]]])
+
+
+def test_written_command_simulates_to_the_reported_displacement(default_run, tmp_path):
+    """Read command.csv back, simulate it through the run's joints with the documented protocol
+    (7 cycles from alpha*(0), 2 dropped), and get the reported displacement, shape error and peak."""
+    r = default_run
+    d = r.to_dict()
+    optimize_run.write_outputs(r, tmp_path)
+    t, psi, target = _read_command_csv(tmp_path / "command.csv")
+    T = r.optimum.gait.period
+    n = t.size - 1
+    assert t[-1] == pytest.approx(T)
+    cmd = FourierGait.fit(t[:-1], np.radians(psi[:-1]), 10, T)
+    body, medium = r.config.swimmer.build()
+    tr = simulate(body, medium, r.joints, [cmd], cycles=7, steps_per_cycle=n, alpha0=np.radians(target[:1]))
+    mean, _ = tr.displacement_per_cycle(2)
+    assert mean[0] == pytest.approx(d["command_displacement_per_cycle_bl"], rel=1e-6)
+    real = tr.alpha[0, tr.last_cycle()]
+    rms = math.degrees(math.sqrt(np.mean(np.sum((real - np.radians(target)) ** 2, axis=-1))))
+    assert rms == pytest.approx(d["shape_rms_error_deg"], rel=1e-5)
+    peak = math.degrees(np.max(np.abs(tr.alpha[0, 2 * n:])))
+    assert peak == pytest.approx(d["command_max_abs_alpha_deg"], rel=1e-6)
+
+
+def test_no_polish_reproduces_the_learned_route(cheap_runs):
+    r, plain = cheap_runs
+    assert r.to_dict()["command_route"] == "polished"  # the coarse learned command falls short
+    d, p = r.to_dict(), plain.to_dict()
+    assert p["command_route"] == "synthesised" and p["polish"] is False and p["polished_displacement_per_cycle_bl"] is None
+    assert plain.command is plain.synthesis.commands[0]
+    assert p["command_displacement_per_cycle_bl"] == p["synthesised_displacement_per_cycle_bl"]
+    assert p["shape_rms_error_deg"] == p["synthesised_shape_rms_error_deg"]
+    assert p["command_fourier_deg"] == p["synthesised_fourier_deg"]
+    # the default run's learned figures are this run's (the synthesis is deterministic)
+    for key in ("synthesised_displacement_per_cycle_bl", "synthesised_shape_rms_error_deg",
+                "synthesised_max_abs_alpha_deg", "synthesised_fourier_deg"):
+        assert d[key] == p[key], key
+    # it still says why the command falls short
+    assert p["polish_reason"] == d["polish_reason"]
+
+
+def test_shortfall_definition():
+    cfg = OptimizeConfig(polish_below=0.9, joint_limit_deg=75.0)
+    assert shortfall(0.95, 75.0, 1.0, cfg) is None
+    assert shortfall(0.90, 75.0 + JOINT_LIMIT_TOLERANCE_DEG, 1.0, cfg) is None  # on both edges: not short
+    assert "of the optimum" in shortfall(0.89, 75.0, 1.0, cfg)
+    assert "box" in shortfall(0.95, 75.3, 1.0, cfg)
+    both = shortfall(0.5, 76.8, 1.0, cfg)
+    assert "of the optimum" in both and "box" in both
+
+
+def _check(disp: float, peak: float) -> CommandCheck:
+    one = np.array([disp])
+    return CommandCheck(one, 0 * one, 0 * one, 0 * one, np.array([peak]), np.zeros((1, 3, 2)))
+
+
+def test_the_best_candidate_inside_the_box_is_returned():
+    choose = optimize_run._choose
+    learned_out = ("synthesised", None, _check(0.20, 76.8))
+    polished_in = ("polished", None, _check(0.19, 75.1))
+    bigger_out = ("end-to-end", None, _check(0.30, 80.0))
+    # a command outside the box never wins, however far it swims
+    assert choose([learned_out, polished_in, bigger_out], 75.0) == 1
+    # nothing inside: the synthesised command (reported as outside)
+    assert choose([learned_out, bigger_out], 75.0) == 0
+    # a polish that ended on its start (equal displacement) keeps the synthesised command
+    assert choose([("synthesised", None, _check(0.2, 75.0)), ("polished", None, _check(0.2, 75.0))], 75.0) == 0
+    assert choose([("synthesised", None, _check(0.2, 75.0)), ("polished", None, _check(0.21, 75.0))], 75.0) == 1
+
+
+def test_polish_settings_are_checked():
+    from swimkit.errors import InputError
+
+    with pytest.raises(InputError, match="polish_below"):
+        OptimizeConfig(polish_below=1.5)
+    with pytest.raises(InputError, match="polish_iterations"):
+        OptimizeConfig(polish_iterations=0)
+
+
+@pytest.mark.slow
+def test_full_size_default_at_G_1():
+    """The defaults a user gets: at least 90 % of the rigid optimum inside the box (91.6 % measured)."""
+    d = optimize_run.run(OptimizeConfig(G=1.0)).to_dict()
+    assert d["command_route"] == "polished" and d["command_inside_box"] is True
+    assert d["command_fraction_of_optimum"] >= 0.9
+
+
+@pytest.mark.slow
+def test_learned_command_outside_the_box_is_replaced_at_G_1_25():
+    """The learned command at G = 1.25 presses the stops to 76.8 deg (outside the 75 deg box):
+    the returned command stays inside."""
+    r = optimize_run.run(OptimizeConfig(G=1.25))
+    d = r.to_dict()
+    assert d["synthesised_inside_box"] is False and "box" in d["polish_reason"]
+    assert d["command_inside_box"] is True and d["command_route"] == "polished"
+    plain = optimize_run.run(OptimizeConfig(G=1.25, polish=False)).to_dict()
+    assert plain["command_inside_box"] is False  # reported, not hidden
