@@ -9,9 +9,9 @@ Markdown summary function. Nothing here imports matplotlib until a figure is plo
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any, Callable, Mapping
 
 from ..errors import InputError
 from . import circle_table, compliance, field_figure, optimization
@@ -41,6 +41,12 @@ class FigureSpec:
         Whether ``swimkit reproduce`` runs it. Figures whose files another reproduced figure
         already writes from the same computation (e.g. ``fig-G`` from ``compliance``) set it to
         False: they exist for ``swimkit figure NAME`` and are referenced in the report.
+    caption : str
+        One line written under each of the figure's images in the report (default: none, the
+        description stands in).
+    captions : mapping of str to str
+        Per image file name (e.g. ``{"fig_G.png": "..."}``), for a spec that writes several
+        images; an image without an entry gets ``caption``.
     """
 
     name: str
@@ -51,6 +57,13 @@ class FigureSpec:
     outputs: tuple[str, ...]
     summary: Callable[[Any], str]
     in_reproduce: bool = True
+    caption: str = ""
+    captions: Mapping[str, str] = field(default_factory=dict, hash=False, compare=False)
+
+    def caption_for(self, filename: str) -> str:
+        """The report's one-line caption of image ``filename`` (its own, the spec's, or the
+        description)."""
+        return self.captions.get(filename) or self.caption or self.description
 
 
 def _field_config(medium: str) -> Callable[[bool], field_figure.FieldFigureConfig]:
@@ -167,47 +180,81 @@ def _optiR_2_plot(result, out_dir: Path) -> list[Path]:
 
 _COMPLIANCE_DESC = "compliant joints (cable scheme, granular): circular command at G = 0 ... 1.25"
 
+_FIELD_CAPTION = ("Local connection of the rigid three-link swimmer (paper robot, frame average) over shape space: "
+                  "rows A_x, A_y, A_theta as arrows (A_k1, A_k2) with a scale key (BL/rad, rad/rad), and the "
+                  "forward height function (curl of A_x) in BL/rad^2 x 100 on a colour scale fixed per medium "
+                  "(+-{limit:g} for {medium} media, so figures of one medium compare by colour); grey: its zero "
+                  "contour, dashed: the 60 deg circle.")
+_RIDGES = (" The narrow horizontal ridges are lines where one RFT element's velocity changes sign along or across "
+           "its link (the sign terms of the granular law, smoothed only by the creep speed): each element draws "
+           "its own, so they are a trace of the 12-element discretisation, at the same angles on 61- and "
+           "121-point grids, but more numerous and lower with 24 elements per link (at alpha_1 = -69 deg the peak "
+           "falls from 9.9 to 7.3); "
+           "the fixed scale saturates them (arrows on the colour bar).")
+_FIG_G_CAPTION = ("Fig. G: commanded psi_i (dashed) and emergent alpha_i (red) over the last cycle of the 60 deg "
+                  "circular command through the cable scheme, granular medium, at G = 0, 0.25 and 1; shaded: the "
+                  "compliant region the cables allow, dotted: the joint stops at +-75 deg.")
+_FIG_SHAPE_CAPTION = ("Fig. shape: emergent shape-space loops (red) of the 60 deg circular command (dashed) at "
+                      "G = 0, 0.25, 0.75, 1.25, granular medium; dotted: the joint stops, where the loops flatten.")
+_FIG_VELO_CAPTION = ("Fig. Velo: displacement per cycle (BL, body frame at the cycle start) against G for the "
+                     "circular command, RFT simulation (spread over the kept cycles) and the height-function, "
+                     "total-curvature and exact-velocity predictions of the last cycle's emergent loop.")
+_OPTI_R1_CAPTION = ("Fig. optiR_1: displacement per cycle against G of the circular, learned and polished commands "
+                    "beside the rigid optimum (left), and the realised loops (orange) against the optimal emergent "
+                    "gait (purple) in the joint box (dotted), granular medium, cable scheme.")
+_OPTI_R2_CAPTION = ("Fig. optiR_2: at G = 1, the optimised command psi (dashed), the optimal emergent gait "
+                    "(purple) and the realised gait (orange) in shape space and per joint over one cycle; dotted: "
+                    "the joint box and stops at +-75 deg.")
+
 FIGURES: dict[str, FigureSpec] = {
     "field-viscous": FigureSpec(
         "field-viscous", "Fig. 3 style connection fields and forward height function, viscous (r = 2)",
         _field_config("viscous"), field_figure.run, field_figure.plot,
-        ("field_viscous.png", "field_viscous.nc"), _field_summary),
+        ("field_viscous.png", "field_viscous.nc"), _field_summary,
+        caption=_FIELD_CAPTION.format(limit=field_figure.HEIGHT_COLOUR_LIMIT["viscous"], medium="viscous")),
     "field-granular": FigureSpec(
         "field-granular", "Fig. 3 style connection fields and forward height function, 6 mm plastic spheres",
         _field_config("granular"), field_figure.run, field_figure.plot,
-        ("field_granular.png", "field_granular.nc"), _field_summary),
+        ("field_granular.png", "field_granular.nc"), _field_summary,
+        caption=_FIELD_CAPTION.format(limit=field_figure.HEIGHT_COLOUR_LIMIT["granular"], medium="granular")
+        + _RIDGES),
     "circle-table": FigureSpec(
         "circle-table", "circular gait: displacement per cycle vs amplitude with predictions, both media",
         _circle_config, circle_table.run, circle_table.plot,
-        ("circle_table.png", "circle_table.csv", "circle_table.md"), _circle_summary),
+        ("circle_table.png", "circle_table.csv", "circle_table.md"), _circle_summary,
+        caption="Rigid swimmer, circular gait: forward displacement per cycle (BL) against the circle's amplitude in "
+                "each medium, exact (SE(2), Magnus) beside the height-function, total-curvature and line-integral "
+                "predictions."),
     "compliance": FigureSpec(
         "compliance", _COMPLIANCE_DESC + ": Figs. G, shape and Velo with the table",
         _compliance_config, compliance.run, _compliance_plot,
-        ("fig_G.png", "fig_shape.png", "fig_velo.png", "compliance.csv", "compliance.nc"), _compliance_summary),
+        ("fig_G.png", "fig_shape.png", "fig_velo.png", "compliance.csv", "compliance.nc"), _compliance_summary,
+        captions={"fig_G.png": _FIG_G_CAPTION, "fig_shape.png": _FIG_SHAPE_CAPTION, "fig_velo.png": _FIG_VELO_CAPTION}),
     "fig-G": FigureSpec(
         "fig-G", "Fig. G: commanded and emergent joint angles at G = 0, 0.25, 1, compliant region shaded",
         _compliance_config, compliance.run, _one_png(_plot('save_joint_traces'), "fig_G.png"),
-        ("fig_G.png",), _compliance_summary, in_reproduce=False),
+        ("fig_G.png",), _compliance_summary, in_reproduce=False, caption=_FIG_G_CAPTION),
     "fig-shape": FigureSpec(
         "fig-shape", "Fig. shape: emergent shape-space loops at G = 0, 0.25, 0.75, 1.25 over the commanded circle",
         _compliance_config, compliance.run, _one_png(_plot('save_emergent_loops'), "fig_shape.png"),
-        ("fig_shape.png",), _compliance_summary, in_reproduce=False),
+        ("fig_shape.png",), _compliance_summary, in_reproduce=False, caption=_FIG_SHAPE_CAPTION),
     "fig-velo": FigureSpec(
         "fig-velo", "Fig. Velo: displacement per cycle against G, RFT simulation and height-function prediction",
         _compliance_config, compliance.run, _one_png(_plot('save_displacement_vs_G'), "fig_velo.png"),
-        ("fig_velo.png",), _compliance_summary, in_reproduce=False),
+        ("fig_velo.png",), _compliance_summary, in_reproduce=False, caption=_FIG_VELO_CAPTION),
     "optimization": FigureSpec(
         "optimization", "gait optimisation under compliance: circular vs optimised commands across G "
         "(Figs. optiR_1 and optiR_2)", _optimization_config, optimization.run, _optimization_plot,
-        ("fig_optiR_1.png", "fig_optiR_2.png", "optimization.csv"), _optimization_summary),
+        ("fig_optiR_1.png", "fig_optiR_2.png", "optimization.csv"), _optimization_summary,
+        captions={"fig_optiR_1.png": _OPTI_R1_CAPTION, "fig_optiR_2.png": _OPTI_R2_CAPTION}),
     "fig-optiR_1": FigureSpec(
         "fig-optiR_1", "Fig. optiR_1: displacement vs G for circular and optimised commands; realised loops",
         _optimization_config, optimization.run, _optiR_1_plot, ("fig_optiR_1.png",), _optimization_summary,
-        in_reproduce=False),
+        in_reproduce=False, caption=_OPTI_R1_CAPTION),
     "fig-optiR_2": FigureSpec(
         "fig-optiR_2", "Fig. optiR_2: optimised command, optimum and realised gait at G = 1; joint traces",
         _optimization_config, optimization.run, _optiR_2_plot, ("fig_optiR_2.png",), _optimization_summary,
-        in_reproduce=False),
+        in_reproduce=False, caption=_OPTI_R2_CAPTION),
 }
 
 

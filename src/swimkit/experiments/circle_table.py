@@ -115,5 +115,8 @@ def plot(result: CircleTableResult, out_dir: str | Path) -> list[Path]:
         w.writerows(result.rows)
     md_path = out_dir / "circle_table.md"
     md_path.write_text(markdown(result) + "\n")
-    fig = plot_circle_table(result.rows, media=result.config.media)
+    sw = result.config.swimmer
+    titles = {m: sw.with_medium(m).label().split(";")[0] for m in result.config.media}
+    body = sw.label().split("; ", 1)[1]  # links, head, frame, BL (the medium is on each panel)
+    fig = plot_circle_table(result.rows, media=result.config.media, titles=titles, subtitle=body)
     return [save(fig, out_dir / "circle_table.png"), csv_path, md_path]

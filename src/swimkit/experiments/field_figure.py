@@ -25,6 +25,13 @@ DEFAULT_GRID = {"viscous": 101, "granular": 61}
 DEFAULT_RANGE_DEG = 90.0
 #: Amplitude of the paper's circular gait, drawn over the height function for orientation, deg.
 PAPER_CIRCLE_DEG = 60.0
+#: Colour limit of the forward height function in the plotted units (BL/rad^2 x 100), per medium:
+#: the symmetric scale runs from -limit to +limit whatever the grid or range, so two figures of one
+#: medium compare by colour (values beyond saturate; the colour bar shows arrows and states the
+#: limit). Viscous: the paper's robot (r = 2) peaks at 2.1 on +-90 deg. Granular: the smooth part
+#: stays within +-10; the element ridges (docs/decisions.md, Figures) pass it (9.9 on a 61-point
+#: grid, 12 on a 121-point one) and saturate.
+HEIGHT_COLOUR_LIMIT = {"viscous": 2.5, "granular": 10.0}
 
 
 def default_grid(medium: str) -> int:
@@ -109,8 +116,10 @@ def save_figure(result: FieldFigureResult, path: str | Path) -> Path:
     """Write the Fig. 3 style figure to ``path`` (png, pdf or svg by extension)."""
     from ..plotting.fields import plot_field_figure, save
 
+    medium = result.config.swimmer.medium
     fig = plot_field_figure(result.field, title=title(result), gait_amplitude=math.radians(PAPER_CIRCLE_DEG)
-                            if math.radians(PAPER_CIRCLE_DEG) < result.field.axis[-1] else None)
+                            if math.radians(PAPER_CIRCLE_DEG) < result.field.axis[-1] else None,
+                            limit=HEIGHT_COLOUR_LIMIT.get(medium), limit_source=f"{medium} media")
     return save(fig, path)
 
 

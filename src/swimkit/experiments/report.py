@@ -1,7 +1,8 @@
 """``swimkit reproduce``: run the registered figures and write ``report.md`` with the numbers.
 
 By default the figures with ``in_reproduce`` run (:func:`~swimkit.experiments.reproduce_names`).
-The report lists, per figure, the files written, the numbers behind them, the wall time, and at
+The report lists, per figure, the files written, each image with its one-line caption
+(:meth:`~swimkit.experiments.FigureSpec.caption_for`), the numbers behind them, the wall time, and at
 the end the provenance (swimkit version, platform, the configs used). A registered figure that
 is not run itself but whose files a run figure wrote (``fig-G`` from ``compliance``) gets a short
 section pointing at them.
@@ -124,8 +125,15 @@ def _derived_sections(result: ReproduceResult) -> list[str]:
         lines += ["", f"## {name}", "", spec.description + ".", "",
                   f"Written by `{source.spec.name}` above from the same computation (numbers there); "
                   f"`swimkit figure {name} --out DIR` writes it alone.", ""]
-        lines += [f"![{name}]({f})" for f in spec.outputs if f.endswith(".png")]
+        for f in spec.outputs:
+            if f.endswith(".png"):
+                lines += image(name, f, spec.caption_for(f))
     return lines
+
+
+def image(name: str, filename: str, caption: str) -> list[str]:
+    """Markdown of one figure: the image and its one-line caption in italics."""
+    return [f"![{name}]({filename})", "", f"*{filename}: {' '.join(caption.split())}*", ""]
 
 
 def render(result: ReproduceResult) -> str:
@@ -149,9 +157,9 @@ def render(result: ReproduceResult) -> str:
         if r.error:
             lines.append(f"**FAILED**: {r.error}")
             continue
-        png = [p for p in r.paths if p.suffix == ".png" and p.name not in shown_below]
-        if png:
-            lines += [f"![{r.spec.name}]({png[0].name})", ""]
+        for p in r.paths:
+            if p.suffix == ".png" and p.name not in shown_below:
+                lines += image(r.spec.name, p.name, r.spec.caption_for(p.name))
         lines.append(r.spec.summary(r.result))
     lines += derived
     prov = run_record(quick=result.quick, figures={r.spec.name: _config_record(r.config) for r in result.runs if not r.error})

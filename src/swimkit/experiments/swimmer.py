@@ -111,7 +111,10 @@ class SwimmerConfig:
         """Short human-readable description."""
         body = self.build_body()
         med = self.build_medium()
-        return (f"{getattr(med, 'name', self.medium)}; 3 x {self.link_length:g} m links"
+        name = str(getattr(med, "name", self.medium))
+        if not name.startswith(self.medium):
+            name = f"{self.medium} ({name})"  # e.g. "granular (plastic spheres, 6 mm)"
+        return (f"{name}; 3 x {self.link_length:g} m links"
                 f"{', T head' if self.head else ', no head'}; frame {self.frame}; BL = {body.body_length:g} m")
 
 

@@ -25,3 +25,43 @@ def close(fig) -> None:
     plt = sys.modules.get("matplotlib.pyplot")
     if plt is not None:
         plt.close(fig)  # a no-op for a figure pyplot does not manage
+
+
+#: Axis labels of the shape-space coordinates (mathtext), used by every figure.
+ALPHA_LABEL = (r"$\alpha_1$ (deg)", r"$\alpha_2$ (deg)")
+#: Style of the joint box / joint stops.
+_BOX_STYLE = {"color": "0.35", "ls": ":", "lw": 1.1}
+
+
+def draw_joint_box(ax, limit_deg: float | None, label: bool = True):
+    """The joint box ``|alpha_i| <= limit_deg`` (deg) as a dotted square on a shape-space axes;
+    returns the line (None if ``limit_deg`` is None)."""
+    if limit_deg is None:
+        return None
+    a = float(limit_deg)
+    (line,) = ax.plot([-a, a, a, -a, -a], [-a, -a, a, a, -a], **_BOX_STYLE,
+                      label=f"joint box $\\pm${a:g} deg" if label else None)
+    return line
+
+
+def draw_joint_stops(ax, limit_deg: float | None, label: bool = True) -> list:
+    """The joint stops ``alpha_i = +-limit_deg`` (deg) as dotted horizontal lines on a joint-angle
+    trace; returns the lines (none if ``limit_deg`` is None)."""
+    if limit_deg is None:
+        return []
+    a = float(limit_deg)
+    return [ax.axhline(a, **_BOX_STYLE, label=f"joint stops $\\pm${a:g} deg" if label else None),
+            ax.axhline(-a, **_BOX_STYLE)]
+
+
+def legend_below(fig, axes, ncol: int | None = None, fontsize: float = 8):
+    """One legend for the whole figure, below the axes (outside the data), from the labelled
+    artists of ``axes`` (duplicates dropped); returns it. Use with ``layout="constrained"``."""
+    handles, labels = [], []
+    for ax in axes:
+        for h, lab in zip(*ax.get_legend_handles_labels()):
+            if lab not in labels:
+                handles.append(h)
+                labels.append(lab)
+    return fig.legend(handles, labels, loc="outside lower center", ncol=ncol or min(len(labels), 5),
+                      fontsize=fontsize, frameon=False)

@@ -5,8 +5,14 @@ from __future__ import annotations
 
 import numpy as np
 
+from ._figure import ALPHA_LABEL, draw_joint_box, draw_joint_stops, legend_below, new_figure
 from ._figure import axes as _new_axes
-from ._figure import new_figure
+
+
+def _stops_deg(result) -> float | None:
+    """The joint stops of the run, deg (cable scheme with stops only), else None."""
+    cfg = result.config
+    return cfg.joint_limit_deg if getattr(cfg, "compliance", None) == "cable" else None
 
 
 def _row(result, G: float) -> int:
@@ -30,6 +36,7 @@ def plot_joint_traces(result, G_values=(0.0, 0.25, 1.0), joints_model=None, axes
     nj = traj.alpha.shape[-1]
     if axes is None:
         axes = _trace_axes(nj, len(G_values))[1]
+    stops = _stops_deg(result)
     artists = []
     for c, G in enumerate(G_values):
         i = _row(result, G)
@@ -41,17 +48,18 @@ def plot_joint_traces(result, G_values=(0.0, 0.25, 1.0), joints_model=None, axes
             if joints_model is not None:
                 artists.append(ax.fill_between(t, np.degrees(lo[:, j]), np.degrees(hi[:, j]), color="tab:blue",
                                                alpha=0.2, lw=0, label="compliant region"))
-            artists += ax.plot(t, np.degrees(psi[:, j]), "k--", lw=1, label="commanded psi")
-            artists += ax.plot(t, np.degrees(traj.alpha[i, sl, j]), color="tab:red", lw=1.6, label="emergent alpha")
+            artists += ax.plot(t, np.degrees(psi[:, j]), "k--", lw=1, label=r"commanded $\psi_i$")
+            artists += ax.plot(t, np.degrees(traj.alpha[i, sl, j]), color="tab:red", lw=1.6,
+                               label=r"emergent $\alpha_i$")
+            artists += draw_joint_stops(ax, stops)
             ax.set_ylim(-130, 130)
             ax.grid(alpha=0.3)
             if j == 0:
                 ax.set_title(f"G = {G:g}", fontsize=10)
             if c == 0:
-                ax.set_ylabel(f"joint {j + 1} (deg)")
+                ax.set_ylabel(f"joint {j + 1}: $\\psi_{j + 1}$, $\\alpha_{j + 1}$ (deg)")
             if j == nj - 1:
-                ax.set_xlabel("t / T (last cycle)")
-    axes[0][0].legend(fontsize=7, loc="upper right")
+                ax.set_xlabel("t / T, last cycle (dimensionless)")
     return artists
 
 
@@ -61,22 +69,29 @@ def plot_emergent_loops(result, G_values=(0.0, 0.25, 0.75, 1.25), axes=None):
     sl = traj.last_cycle()
     if axes is None:
         axes = _loop_axes(len(G_values))[1]
+    stops = _stops_deg(result)
+    # one scale for every panel (so the loops compare by size), covering loops, command and box
+    lim = 1.1 * max(max(float(np.abs(traj.alpha[_row(result, G), sl]).max()),
+                        float(np.abs(traj.psi[_row(result, G), sl]).max())) for G in G_values)
+    lim = max(lim, 1.1 * stops) if stops is not None else lim
     artists = []
     for ax, G in zip(axes, G_values):
         i = _row(result, G)
         psi = np.degrees(traj.psi[i, sl])
         a = np.degrees(traj.alpha[i, sl])
-        artists += ax.plot(psi[:, 0], psi[:, 1], "k--", lw=1, label="command")
-        artists += ax.plot(a[:, 0], a[:, 1], color="tab:red", lw=1.8, label="emergent (RFT)")
+        artists += ax.plot(psi[:, 0], psi[:, 1], "k--", lw=1, label=r"commanded $\psi$")
+        artists += ax.plot(a[:, 0], a[:, 1], color="tab:red", lw=1.8, label=r"emergent $\alpha$ (RFT)")
+        box = draw_joint_box(ax, stops)
+        if box is not None:
+            box.set_label(f"joint stops $\\pm${stops:g} deg")
+            artists.append(box)
         ax.set_aspect("equal")
-        lim = 1.15 * max(np.abs(a).max(), np.abs(psi).max())
         ax.set_xlim(-lim, lim)
         ax.set_ylim(-lim, lim)
         ax.set_title(f"G = {G:g}", fontsize=10)
-        ax.set_xlabel("alpha1 (deg)")
+        ax.set_xlabel(ALPHA_LABEL[0])
         ax.grid(alpha=0.3)
-    axes[0].set_ylabel("alpha2 (deg)")
-    axes[0].legend(fontsize=7, loc="lower left")
+    axes[0].set_ylabel(ALPHA_LABEL[1])
     return artists
 
 
@@ -88,22 +103,22 @@ def plot_displacement_vs_G(result, ax=None):
                            label="RFT simulation", ms=4)]
     artists += ax.plot(G, result.curl_prediction, "s--", color="tab:red", label="height function (curl)", ms=4)
     artists += ax.plot(G, result.total_curvature_prediction, "^:", color="tab:purple", label="total curvature", ms=4)
-    artists += ax.plot(G, result.velocity_prediction, "x:", color="tab:gray", label="line integral of exact xi", ms=5)
+    artists += ax.plot(G, result.velocity_prediction, "x:", color="tab:gray", label=r"line integral of exact $\xi$", ms=5)
     ax.axhline(0, color="k", lw=0.6)
-    ax.set_xlabel("generalized compliance G")
+    ax.set_xlabel("generalized compliance G (dimensionless)")
     ax.set_ylabel("displacement per cycle (BL)")
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=7)
+    ax.legend(fontsize=7, loc="lower left")
     return artists
 
 
 def _trace_axes(nj: int, ncols: int):
-    fig = new_figure(figsize=(3.2 * ncols, 2.4 * nj))
+    fig = new_figure(figsize=(3.2 * ncols, 2.5 * nj + 0.9), layout="constrained")
     return fig, fig.subplots(nj, ncols, sharex=True, sharey=True, squeeze=False)
 
 
 def _loop_axes(ncols: int):
-    fig = new_figure(figsize=(3.0 * ncols, 3.1))
+    fig = new_figure(figsize=(3.0 * ncols, 3.9), layout="constrained")
     return fig, fig.subplots(1, ncols, squeeze=False)[0]
 
 
@@ -127,8 +142,8 @@ def save_joint_traces(result, path, G_values=(0.0, 0.25, 1.0)):
 
     fig, axes = _trace_axes(result.trajectory.alpha.shape[-1], len(G_values))
     plot_joint_traces(result, G_values=G_values, joints_model=cable_model(result), axes=axes)
-    fig.suptitle(_title(result), fontsize=8)
-    fig.tight_layout()
+    fig.suptitle(_title(result, sep="\n"), fontsize=9)
+    legend_below(fig, [axes[0][-1]])
     return save(fig, path)
 
 
@@ -138,8 +153,8 @@ def save_emergent_loops(result, path, G_values=(0.0, 0.25, 0.75, 1.25)):
 
     fig, axes = _loop_axes(len(G_values))
     plot_emergent_loops(result, G_values=G_values, axes=axes)
-    fig.suptitle(_title(result), fontsize=8)
-    fig.tight_layout()
+    fig.suptitle(_title(result, sep="\n"), fontsize=9)
+    legend_below(fig, axes[:1])
     return save(fig, path)
 
 
@@ -147,11 +162,10 @@ def save_displacement_vs_G(result, path):
     """Fig. Velo: displacement per cycle against G with the predictions; returns the path."""
     from .fields import save
 
-    fig = new_figure(figsize=(5.6, 4.0))
+    fig = new_figure(figsize=(5.8, 4.4), layout="constrained")
     ax = fig.add_subplot()
     plot_displacement_vs_G(result, ax=ax)
     cfg = result.config
-    ax.set_title(f"{cfg.cycles} cycles, last {cfg.cycles - cfg.discard} kept; frame {cfg.swimmer.frame}", fontsize=8)
-    fig.suptitle(_title(result, sep="\n"), fontsize=7)
-    fig.tight_layout()
+    ax.set_title(f"{cfg.cycles} cycles, last {cfg.cycles - cfg.discard} kept", fontsize=8)
+    fig.suptitle(_title(result, sep="\n"), fontsize=8)
     return save(fig, path)

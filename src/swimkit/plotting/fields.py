@@ -3,8 +3,12 @@
 * :func:`plot_connection`: one row of the local connection (x, y or theta) as a quiver plot of
   ``(A_k1, A_k2)`` over shape space; arrows point in the shape-velocity direction that produces the
   largest positive body velocity of that row.
+  Each has a scale key (an arrow of a stated length in BL/rad or rad/rad).
 * :func:`plot_height`: the forward height function (curl of the x row) as a colour map in
-  BL/rad^2, scaled by 100 like the paper (the colour bar says so).
+  BL/rad^2, scaled by 100 like the paper (the colour bar says so). The colour scale is symmetric
+  about 0 and fixed per medium
+  (:data:`swimkit.experiments.field_figure.HEIGHT_COLOUR_LIMIT`), so two figures of the same medium
+  compare by colour; without a stated limit it spans a percentile of the data and says so.
 * :func:`plot_field_figure`: the four panels together.
 
 Axes are joint angles in degrees; the height function keeps its unit BL/rad^2 (as in the paper).
@@ -66,12 +70,26 @@ def plot_connection(fld: ConnectionField, row: str = "x", ax=None, arrows: int =
     q = ax.quiver(a1, a2, A[..., 0], A[..., 1], color=color, angles="xy", pivot="mid")
     _decorate(ax, fld)
     unit = "BL/rad" if row != "theta" else "rad/rad"
-    ax.set_title(f"{ROW_LABELS[row]} [{unit}]", fontsize=10)
+    ax.set_title(f"{ROW_LABELS[row]} ({unit})", fontsize=10)
+    key = key_length(np.hypot(A[..., 0], A[..., 1]))
+    ax.quiverkey(q, 0.98, 1.015, key, f"{key:g} {unit}", labelpos="W", coordinates="axes",
+                 fontproperties={"size": 8})
     return q
 
 
+def key_length(magnitudes: np.ndarray) -> float:
+    """A round arrow length for a quiver key: the 90th percentile of ``magnitudes`` rounded down
+    to 1, 2 or 5 times a power of ten (1 if all are zero)."""
+    m = float(np.percentile(np.abs(magnitudes), 90))
+    if not np.isfinite(m) or m <= 0:
+        return 1.0
+    e = 10.0 ** np.floor(np.log10(m))
+    return float(max(f for f in (1.0, 2.0, 5.0) if f * e <= m * (1 + 1e-12)) * e)
+
+
 def plot_height(fld: ConnectionField, ax=None, quantity: str = "curl", scale: float = HEIGHT_SCALE,
-                colorbar: bool = True, gait_amplitude: float | None = None, clip_percentile: float = 99.5):
+                colorbar: bool = True, gait_amplitude: float | None = None, clip_percentile: float = 99.5,
+                limit: float | None = None, limit_source: str = ""):
     """Colour map of the forward (x) height function in BL/rad^2 times ``scale``.
 
     Parameters
@@ -80,10 +98,15 @@ def plot_height(fld: ConnectionField, ax=None, quantity: str = "curl", scale: fl
         The paper's height function (curl) or the total curvature with the Lie bracket.
     gait_amplitude : float, optional
         Radius (rad) of a circular gait to draw for orientation (dashed).
+    limit : float, optional
+        Colour limit in plotted units (BL/rad^2 x ``scale``): the scale is symmetric, -limit to
+        +limit (e.g. the medium's
+        :data:`~swimkit.experiments.field_figure.HEIGHT_COLOUR_LIMIT`, named by ``limit_source``;
+        the colour bar states both). Values beyond it saturate and the colour bar shows arrows.
     clip_percentile : float
-        The colour scale is symmetric about 0 and spans this percentile of ``|height|`` (100: the
-        peak), so that a few sharp ridges (granular media) do not wash out the rest; values beyond
-        it saturate and the colour bar shows arrows.
+        Without ``limit``: the symmetric scale spans this percentile of ``|height|`` (100: the
+        peak) of this field, so that a few sharp ridges do not wash out the rest; the colour bar
+        says that the scale is the data's.
 
     Returns
     -------
@@ -96,7 +119,14 @@ def plot_height(fld: ConnectionField, ax=None, quantity: str = "curl", scale: fl
     h = data[quantity][..., 0] / fld.body_length * scale
     deg = np.degrees(fld.axis)
     peak = float(np.max(np.abs(h))) or 1.0
-    vmax = float(np.percentile(np.abs(h), clip_percentile)) or peak
+    if limit is not None:
+        if not (np.isfinite(limit) and limit > 0):
+            raise InputError(f"limit must be a finite number > 0, got {limit!r}")
+        vmax = float(limit)
+        stated = f"fixed $\\pm${vmax:g}" + (f" ({limit_source})" if limit_source else "")
+    else:
+        vmax = float(np.percentile(np.abs(h), clip_percentile)) or peak
+        stated = f"{clip_percentile:g}th percentile of this field"
     clipped = peak > vmax * (1 + 1e-9)
     mesh = ax.pcolormesh(deg, deg, h.T, cmap="RdBu_r", norm=TwoSlopeNorm(0.0, -vmax, vmax), shading="auto")
     artists = [mesh]
@@ -106,25 +136,27 @@ def plot_height(fld: ConnectionField, ax=None, quantity: str = "curl", scale: fl
         (line,) = ax.plot(np.degrees(gait_amplitude * np.cos(s)), np.degrees(gait_amplitude * np.sin(s)),
                           "--", color="purple", lw=1.2, label=f"circle {np.degrees(gait_amplitude):.0f} deg")
         artists.append(line)
-        ax.legend(handles=[line], loc="lower right", fontsize=7, framealpha=0.8)
+        ax.legend(handles=[line], loc="upper left", bbox_to_anchor=(0.0, -0.13), fontsize=7, frameon=False)
     _decorate(ax, fld)
     name = "forward height function" if quantity == "curl" else "forward total curvature"
     ax.set_title(name, fontsize=10)
     if colorbar:
         factor = f" x{scale:g}" if scale != 1 else ""
         cb = ax.figure.colorbar(mesh, ax=ax, shrink=0.85, extend="both" if clipped else "neither")
-        cb.set_label(f"BL/rad$^2${factor}")
+        cb.set_label(f"BL/rad$^2${factor}; scale {stated}", fontsize=9)
         artists.append(cb)
     return artists
 
 
-def plot_field_figure(fld: ConnectionField, title: str | None = None, gait_amplitude: float | None = None):
-    """The Fig. 3 style figure: connection rows x, y, theta and the forward height function."""
-    fig = new_figure(figsize=(17, 4.4), layout="constrained")
+def plot_field_figure(fld: ConnectionField, title: str | None = None, gait_amplitude: float | None = None,
+                      limit: float | None = None, limit_source: str = ""):
+    """The Fig. 3 style figure: connection rows x, y, theta and the forward height function
+    (colour ``limit`` as in :func:`plot_height`)."""
+    fig = new_figure(figsize=(17, 4.8), layout="constrained")
     axes = fig.subplots(1, 4)
     for ax, row in zip(axes[:3], ROWS):
         plot_connection(fld, row, ax=ax)
-    plot_height(fld, ax=axes[3], gait_amplitude=gait_amplitude)
+    plot_height(fld, ax=axes[3], gait_amplitude=gait_amplitude, limit=limit, limit_source=limit_source)
     if title:
         fig.suptitle(title, fontsize=11)
     return fig

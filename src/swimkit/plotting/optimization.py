@@ -4,14 +4,28 @@ G in shape space, and joint-angle traces over one cycle)."""
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
+from ._figure import ALPHA_LABEL, draw_joint_box, draw_joint_stops, legend_below, new_figure
 from ._figure import axes as _new_axes
-from ._figure import new_figure
 
 
-def plot_displacement_vs_G(result, ax=None):
-    """Displacement per cycle against G: circular (black) and optimised (purple) commands."""
+def _limit_deg(result) -> float:
+    """The joint box of the study (the robot's joint stops), deg."""
+    return math.degrees(result.config.problem.joint_limit)
+
+
+def title(result) -> str:
+    """Figure title: what is compared, through which joints, in which medium, body and frame."""
+    return ("optimal emergent gait realised through cable joints (joint stops at the box)\n"
+            + result.config.swimmer.label())
+
+
+def plot_displacement_vs_G(result, ax=None, legend: bool = True):
+    """Displacement per cycle against G: circular (black) and optimised (purple) commands
+    (``legend=False``: no legend on the axes, e.g. for one figure legend)."""
     ax = _new_axes(ax, figsize=(4.6, 3.5))
     rows = result.rows()
     G = [r["G"] for r in rows]
@@ -24,16 +38,18 @@ def plot_displacement_vs_G(result, ax=None):
     art.append(ax.axhline(result.optimum.score.exact_bl, color="tab:purple", ls=":", lw=1,
                           label="rigid optimum"))
     ax.axhline(0, color="k", lw=0.5)
-    ax.set_xlabel("generalized compliance G")
+    ax.set_xlabel("generalized compliance G (dimensionless)")
     ax.set_ylabel("displacement per cycle (BL)")
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=7)
+    if legend:
+        ax.legend(fontsize=7, loc="lower left")
     return art
 
 
-def plot_realised_loops(result, G_values=None, axes=None):
-    """Realised emergent loops (orange) at several G over the optimal emergent gait (purple);
-    by default the three highest G of the study (the paper shows 0.75, 1 and 1.25)."""
+def plot_realised_loops(result, G_values=None, axes=None, legend: bool = True):
+    """Realised emergent loops (orange) at several G over the optimal emergent gait (purple), in
+    the joint box (dotted); by default the three highest G of the study (the paper shows 0.75, 1
+    and 1.25)."""
     if G_values is None:
         G_values = tuple(sorted(result.G)[-3:])
     if axes is None:
@@ -47,22 +63,25 @@ def plot_realised_loops(result, G_values=None, axes=None):
         if idx.size == 0:
             continue
         real = np.degrees(s.realised[idx[0]])
-        art += ax.plot(target[:, 0], target[:, 1], color="tab:purple", lw=2, label="optimal emergent")
-        art += ax.plot(real[:, 0], real[:, 1], color="tab:orange", lw=1.3, label="realised")
+        art += ax.plot(target[:, 0], target[:, 1], color="tab:purple", lw=2, label="optimal emergent gait")
+        art += ax.plot(real[:, 0], real[:, 1], color="tab:orange", lw=1.3, label=r"realised $\alpha$")
+        art.append(draw_joint_box(ax, _limit_deg(result)))
         ax.set_aspect("equal")
         ax.set_xlim(-95, 95)
         ax.set_ylim(-95, 95)
         ax.set_title(f"G = {G:g}, RMS {s.rms_error_deg[idx[0]]:.1f} deg", fontsize=9)
-        ax.set_xlabel("alpha1 (deg)")
+        ax.set_xlabel(ALPHA_LABEL[0])
         ax.grid(alpha=0.3)
-    axes[0].set_ylabel("alpha2 (deg)")
-    axes[0].legend(fontsize=7, loc="lower left")
+    axes[0].set_ylabel(ALPHA_LABEL[1])
+    if legend:
+        axes[0].legend(fontsize=7, loc="center", framealpha=0.9)
     return art
 
 
-def plot_execution(result, G: float = 1.0, axes=None):
+def plot_execution(result, G: float = 1.0, axes=None, legend: bool = True):
     """At one G: the optimised command (dashed), the optimal emergent gait (purple) and the
-    realised gait (orange) in shape space, and the joint-angle traces over one cycle."""
+    realised gait (orange) in shape space with the joint box, and the joint-angle traces over one
+    cycle with the joint stops."""
     if axes is None:
         fig = new_figure(figsize=(9.5, 3.6))
         axes = [fig.add_subplot(1, 3, 1), fig.add_subplot(1, 3, 2), fig.add_subplot(1, 3, 3)]
@@ -72,23 +91,32 @@ def plot_execution(result, G: float = 1.0, axes=None):
     cmd = np.degrees(s.commands[i].shape(t))
     target = np.degrees(result.optimum.gait.shape(t))
     real = np.degrees(s.realised[i])
+    limit = _limit_deg(result)
     ax = axes[0]
-    art = ax.plot(cmd[:, 0], cmd[:, 1], "k--", lw=1, label="optimised command psi")
-    art += ax.plot(target[:, 0], target[:, 1], color="tab:purple", lw=2, label="optimal emergent")
-    art += ax.plot(real[:, 0], real[:, 1], color="tab:orange", lw=1.3, label="realised alpha")
+    art = ax.plot(cmd[:, 0], cmd[:, 1], "k--", lw=1, label=r"optimised command $\psi$")
+    art += ax.plot(target[:, 0], target[:, 1], color="tab:purple", lw=2, label="optimal emergent gait")
+    art += ax.plot(real[:, 0], real[:, 1], color="tab:orange", lw=1.3, label=r"realised $\alpha$")
+    art.append(draw_joint_box(ax, limit))
+    lim = 1.12 * max(limit, float(np.abs(cmd).max()), float(np.abs(real).max()))
+    ax.set_xlim(-lim, lim)
+    ax.set_ylim(-lim, lim)
     ax.set_aspect("equal")
-    ax.set_xlabel("joint 1 (deg)")
-    ax.set_ylabel("joint 2 (deg)")
-    ax.set_title(f"G = {G:g}", fontsize=10)
+    ax.set_xlabel(ALPHA_LABEL[0])
+    ax.set_ylabel(ALPHA_LABEL[1])
+    ax.set_title(f"G = {G:g}: shape space", fontsize=10)
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=6, loc="lower left")
+    if legend:
+        ax.legend(fontsize=6, loc="center", framealpha=0.9)
     for j in range(2):
         ax = axes[1 + j]
         art += ax.plot(t / t[-1], cmd[:, j], "k--", lw=1, label="command")
         art += ax.plot(t / t[-1], target[:, j], color="tab:purple", lw=2, label="optimal")
         art += ax.plot(t / t[-1], real[:, j], color="tab:orange", lw=1.3, label="realised")
-        ax.set_xlabel("t / T")
-        ax.set_ylabel(f"joint {j + 1} (deg)")
+        art += draw_joint_stops(ax, limit, label=False)
+        ax.set_ylim(-lim, lim)
+        ax.set_xlabel("t / T (dimensionless)")
+        ax.set_ylabel(f"joint {j + 1}: $\\psi_{j + 1}$, $\\alpha_{j + 1}$ (deg)")
+        ax.set_title(f"joint {j + 1} over one cycle", fontsize=10)
         ax.grid(alpha=0.3)
     return art
 
@@ -99,12 +127,13 @@ def save_optiR_1(result, path):
 
     G_values = tuple(sorted(result.G)[-3:])
     ncol = 1 + len(G_values)
-    fig = new_figure(figsize=(3.0 * ncol, 3.4))
+    fig = new_figure(figsize=(3.2 * ncol, 4.4), layout="constrained")
     ax0 = fig.add_subplot(1, ncol, 1)
-    plot_displacement_vs_G(result, ax0)
+    plot_displacement_vs_G(result, ax0, legend=False)
     axes = [fig.add_subplot(1, ncol, k) for k in range(2, ncol + 1)]
-    plot_realised_loops(result, G_values=G_values, axes=axes)
-    fig.tight_layout()
+    plot_realised_loops(result, G_values=G_values, axes=axes, legend=False)
+    fig.suptitle(title(result), fontsize=9)
+    legend_below(fig, [ax0, axes[0]], ncol=4)
     return save(fig, path)
 
 
@@ -112,8 +141,9 @@ def save_optiR_2(result, path, G: float = 1.0):
     """Fig. optiR_2: command, optimum and realised gait at G in shape space; joint traces."""
     from .fields import save
 
-    fig = new_figure(figsize=(10.0, 3.5))
+    fig = new_figure(figsize=(11.0, 4.4), layout="constrained")
     axes = [fig.add_subplot(1, 3, k) for k in (1, 2, 3)]
-    plot_execution(result, G=G, axes=axes)
-    fig.tight_layout()
+    plot_execution(result, G=G, axes=axes, legend=False)
+    fig.suptitle(title(result), fontsize=9)
+    legend_below(fig, axes[:1], ncol=4)
     return save(fig, path)
