@@ -108,8 +108,8 @@ def run(config: FieldFigureConfig) -> FieldFigureResult:
 
 
 def title(result: FieldFigureResult) -> str:
-    """Figure title naming medium, body and frame."""
-    return result.config.swimmer.label()
+    """Figure title: what is drawn, and the medium, body and frame."""
+    return "local connection and forward height function of the rigid swimmer: " + result.config.swimmer.label()
 
 
 def save_figure(result: FieldFigureResult, path: str | Path) -> Path:
