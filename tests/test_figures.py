@@ -1,9 +1,10 @@
 """Every registered figure renders readably (quick mode): it has a title naming the medium, and no
-text is drawn outside the canvas. Parametrised over the registry, so new figures are covered."""
+text is drawn outside the canvas (each drawn text artist's window extent, measured with the Agg
+renderer while the PNG is saved, inside the figure's bbox). Parametrised over the registry, so new
+figures are covered."""
 
 import numpy as np
 import pytest
-from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from matplotlib.text import Text
 
@@ -29,34 +30,34 @@ def _result(spec: FigureSpec):
 
 @pytest.fixture
 def saved_figures(monkeypatch):
-    """Every :class:`Figure` saved while the test runs (``savefig`` still writes the file)."""
-    figs = []
-    original = Figure.savefig
+    """Every :class:`Figure` saved while the test runs (``savefig`` still writes the file), each
+    with the text artists its saving drew: ``[(fig, [(text, extent, canvas), ...]), ...]`` with the
+    extent and the canvas (the figure's bbox) in the pixels of the saved file."""
+    saved = []
+    drawn: list = []
+    original_save, original_draw = Figure.savefig, Text.draw
+
+    def draw(self, renderer):
+        out = original_draw(self, renderer)
+        if self.get_visible() and self.get_text().strip():
+            drawn.append((self, self.get_window_extent(renderer), self.get_figure(root=True).bbox.frozen()))
+        return out
 
     def savefig(self, *args, **kwargs):
-        figs.append(self)
-        return original(self, *args, **kwargs)
+        drawn.clear()
+        out = original_save(self, *args, **kwargs)
+        saved.append((self, list(drawn)))
+        return out
 
     monkeypatch.setattr(Figure, "savefig", savefig)
-    return figs
+    monkeypatch.setattr(Text, "draw", draw)
+    return saved
 
 
-def drawn_texts(fig: Figure, monkeypatch) -> tuple[list, object]:
-    """Draw ``fig`` with the Agg renderer and return the non-empty text artists actually drawn
-    (tick labels of drawn ticks, titles, labels, legends, keys...) and the renderer."""
-    renderer = FigureCanvasAgg(fig).get_renderer()
-    drawn = []
-    original = Text.draw
-
-    def draw(self, rend):
-        if self.get_visible() and self.get_text().strip():
-            drawn.append(self)
-        return original(self, rend)
-
-    with monkeypatch.context() as m:
-        m.setattr(Text, "draw", draw)
-        fig.draw(renderer)
-    return drawn, renderer
+def outside(texts) -> list:
+    """The drawn texts whose extent leaves the canvas by more than 1 pixel."""
+    return [(t.get_text(), box.bounds) for t, box, canvas in texts
+            if box.x0 < canvas.x0 - 1 or box.y0 < canvas.y0 - 1 or box.x1 > canvas.x1 + 1 or box.y1 > canvas.y1 + 1]
 
 
 def titles(fig: Figure) -> list[str]:
@@ -77,28 +78,24 @@ def test_figure_renders_with_medium_title_and_no_text_outside(name, tmp_path, sa
         assert p.name in spec.outputs
         assert spec.caption_for(p.name).strip(), p
     assert len(saved_figures) >= len(pngs)
-    for fig in saved_figures:
+    for fig, texts in saved_figures:
         heads = titles(fig)
         assert any(w.lower() in t.lower() for t in heads for w in MEDIUM_WORDS), (name, heads)
-        texts, renderer = drawn_texts(fig, monkeypatch)
         assert texts, name
-        canvas = fig.bbox
-        for t in texts:
-            box = t.get_window_extent(renderer)
-            inside = (box.x0 >= canvas.x0 - 1 and box.y0 >= canvas.y0 - 1 and box.x1 <= canvas.x1 + 1
-                      and box.y1 <= canvas.y1 + 1)
-            assert inside, f"{name}: text {t.get_text()!r} at {box.bounds} outside the canvas {canvas.bounds}"
+        assert not outside(texts), f"{name}: text outside the canvas: {outside(texts)}"
 
 
-def test_text_outside_the_canvas_is_caught(monkeypatch):
-    """The check above can fail: a label pushed off a figure is found."""
-    fig = Figure(figsize=(3, 2))
+def test_text_outside_the_canvas_is_caught(saved_figures, tmp_path):
+    """The check above can fail: a label pushed off a figure is found (Agg renderer, as saved)."""
+    fig = Figure(figsize=(4, 3))
     ax = fig.add_subplot()
     ax.set_title("viscous")
+    fig.subplots_adjust(bottom=0.2)  # room for the tick labels: only the text below is off
     ax.text(1.5, 0.5, "off the canvas", transform=ax.transAxes)
-    texts, renderer = drawn_texts(fig, monkeypatch)
-    off = [t for t in texts if t.get_window_extent(renderer).x1 > fig.bbox.x1 + 1]
-    assert [t.get_text() for t in off] == ["off the canvas"]
+    fig.savefig(tmp_path / "x.png", dpi=120)
+    (_, texts), = saved_figures
+    assert "viscous" in [t.get_text() for t, _, _ in texts]
+    assert [name for name, _ in outside(texts)] == ["off the canvas"]
 
 
 def test_height_colour_scale_is_fixed_by_the_medium():
