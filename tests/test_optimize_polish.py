@@ -164,3 +164,47 @@ def test_learned_command_outside_the_box_is_replaced_at_G_1_25():
     assert d["command_inside_box"] is True and d["command_route"] == "polished"
     plain = optimize_run.run(OptimizeConfig(G=1.25, polish=False)).to_dict()
     assert plain["command_inside_box"] is False  # reported, not hidden
+
+
+def test_end_to_end_drops_a_candidate_whose_verification_does_not_converge(monkeypatch):
+    """The final verification of the end-to-end route (last iterate, best in-box iterate, start)
+    survives a candidate that does not converge: that one is dropped, the others verified alone;
+    if no candidate of a row converges, ConvergenceError."""
+    from swimkit.errors import ConvergenceError
+    from swimkit.gaits import CircleGait
+    from swimkit.joints import LinearSpring
+    from swimkit.optimize import commands
+
+    body, medium = SwimmerConfig(medium="viscous", elements_per_link=4).build()
+    start = [FourierGait.fit(*CircleGait(amplitude=math.radians(40), period=10.0).sample(64)[:2], order=3,
+                             period=10.0)]
+    kwargs = dict(order=1, iterations=1, cycles=2, discard=1, steps_per_cycle=40, verify_cycles=3, verify_discard=1,
+                  joint_limit=math.radians(75))
+    joints = LinearSpring(K=0.05)
+    plain = commands.optimize_command_end_to_end(body, medium, joints, start, **kwargs)
+    real = commands.simulate
+    verifications = []
+
+    def flaky(body, medium, joints, cmds, cycles, **kw):
+        if cycles == 3:  # the final verification (the optimiser's own runs have 2 cycles)
+            verifications.append(len(cmds))
+            if len(verifications) <= 2:  # the batched one (3 rows), then the last iterate alone
+                raise ConvergenceError("test: no convergence")
+        return real(body, medium, joints, cmds, cycles=cycles, **kw)
+
+    monkeypatch.setattr(commands, "simulate", flaky)
+    e = commands.optimize_command_end_to_end(body, medium, joints, start, **kwargs)
+    assert verifications == [3, 1, 1, 1]
+    assert np.isfinite(e.displacement_mean).all() and e.inside_box[0]
+    # the pick is the better of the two candidates left (the best in-box iterate or the start),
+    # never better than the undisturbed run, which could also pick the last iterate
+    assert e.displacement_mean[0] <= plain.displacement_mean[0] + 1e-12
+
+    def broken(body, medium, joints, cmds, cycles, **kw):
+        if cycles == 3:
+            raise ConvergenceError("test: no convergence")
+        return real(body, medium, joints, cmds, cycles=cycles, **kw)
+
+    monkeypatch.setattr(commands, "simulate", broken)
+    with pytest.raises(ConvergenceError, match="no candidate"):
+        commands.optimize_command_end_to_end(body, medium, joints, start, **kwargs)

@@ -27,7 +27,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..errors import InputError
+from ..errors import ConvergenceError, InputError
 from ..joints import JointModel, LinearSpring, RigidJoints
 from ..joints.base import torque_scale
 from ..gaits import FourierGait
@@ -106,6 +106,9 @@ class OptimizeResult:
         The synthesised command and its verification (same protocol as ``check``).
     polish_reason : str or None
         Why the synthesised command falls short (:func:`shortfall`), None if it does not.
+    polish_error : str or None
+        If the polish ran but could not be verified (:class:`~swimkit.errors.ConvergenceError`),
+        its message; the polished command is then not a candidate.
     polished : EndToEndResult or None
         The polish, if it ran; ``polished_check`` its verification by the common protocol.
     end_to_end : EndToEndResult or None
@@ -130,6 +133,7 @@ class OptimizeResult:
     polished: EndToEndResult | None = None
     polished_check: CommandCheck | None = None
     end_to_end_check: CommandCheck | None = None
+    polish_error: str | None = None
 
     @property
     def inside_box(self) -> bool:
@@ -161,6 +165,7 @@ class OptimizeResult:
             "synthesised_inside_box": bool(s.max_abs_alpha_deg[0] <= limit + JOINT_LIMIT_TOLERANCE_DEG),
             "polish": self.config.polish,
             "polish_reason": self.polish_reason,
+            "polish_error": self.polish_error,
             "polished_displacement_per_cycle_bl": (float(self.polished_check.displacement_mean[0])
                                                    if self.polished_check is not None else None),
             "max_abs_alpha_deg": [math.degrees(a) for a in o.max_abs_alpha],
@@ -255,15 +260,22 @@ def run(config: OptimizeConfig, progress=None) -> OptimizeResult:
     reason = shortfall(float(synth.displacement_mean[0]), float(synth.max_abs_alpha_deg[0]), optimum.score.exact_bl,
                        config)
     polished = polished_check = None
+    polish_error = None
     if config.polish and reason is not None and not joints.is_rigid:
         say("polish")
-        polished = optimize_command_end_to_end(body, medium, joints, synth.commands, order=2, joint_limit=limit,
-                                               iterations=config.polish_iterations, steps_per_cycle=st.steps_per_cycle,
-                                               target=optimum.gait, max_rms_deg=config.polish_max_rms_deg,
-                                               verify_cycles=st.verify_cycles, verify_discard=st.discard)
-        polished_check = verify_commands(body, medium, joints, polished.commands, optimum.gait, st.steps_per_cycle,
-                                         st.verify_cycles, st.discard)
-        candidates.append(("polished", polished.commands[0], polished_check))
+        try:
+            polished = optimize_command_end_to_end(body, medium, joints, synth.commands, order=2, joint_limit=limit,
+                                                   iterations=config.polish_iterations,
+                                                   steps_per_cycle=st.steps_per_cycle, target=optimum.gait,
+                                                   max_rms_deg=config.polish_max_rms_deg,
+                                                   verify_cycles=st.verify_cycles, verify_discard=st.discard)
+            polished_check = verify_commands(body, medium, joints, polished.commands, optimum.gait,
+                                             st.steps_per_cycle, st.verify_cycles, st.discard)
+        except ConvergenceError as exc:  # reported (polish_error); the synthesised command stands
+            polished = polished_check = None
+            polish_error = str(exc)
+        else:
+            candidates.append(("polished", polished.commands[0], polished_check))
     e2e = e2e_check = None
     if config.end_to_end:
         say("end-to-end")
@@ -277,7 +289,7 @@ def run(config: OptimizeConfig, progress=None) -> OptimizeResult:
     record = provenance(config=config, body=body, medium=medium, joints=joints, frame=body.frame)
     return OptimizeResult(config, optimum, synth, e2e, time.perf_counter() - t0, record, joints, command=command,
                           check=check, route=route, polish_reason=reason, polished=polished,
-                          polished_check=polished_check, end_to_end_check=e2e_check)
+                          polished_check=polished_check, end_to_end_check=e2e_check, polish_error=polish_error)
 
 
 def _with_limit(problem: EmergentProblem, limit: float) -> EmergentProblem:
@@ -340,6 +352,8 @@ def format_summary(result: OptimizeResult) -> str:
         lines.append(f"no polish needed (at least {result.config.polish_below:g} of the optimum, inside the box)")
     elif not d["polish"]:
         lines.append(f"falls short ({d['polish_reason']}); polish skipped")
+    elif d["polish_error"]:
+        lines.append(f"falls short ({d['polish_reason']}); the polish failed: {d['polish_error']}")
     else:
         lines.append(f"falls short ({d['polish_reason']}): polished end to end to "
                      f"{d['polished_displacement_per_cycle_bl']:.4f} BL/cycle")

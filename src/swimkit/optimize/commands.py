@@ -339,7 +339,9 @@ def optimize_command_end_to_end(body: Body, medium: Medium, joints: JointModel, 
     starting command are verified together by a ``verify_cycles``-cycle simulation
     (``verify_discard`` cycles dropped); per row the best one (by the objective) inside the box is
     returned, so the reported gait always satisfies ``max |alpha_i| <= joint_limit + tolerance``
-    unless neither is inside (``inside_box`` False; the one of smaller peak is returned). The
+    unless neither is inside (``inside_box`` False; the one of smaller peak is returned). A
+    candidate whose verification does not converge is dropped; if none of a row's can be verified,
+    :class:`~swimkit.errors.ConvergenceError` is raised. The
     tolerance (default :data:`JOINT_LIMIT_TOLERANCE_DEG`) admits the deflection of stiff joint
     stops; the optimiser keeps 0.2 of it in reserve for the difference between its short runs and
     the verification run. (Constraining at the limit itself fails: a joint held at a stop hardly
@@ -451,28 +453,55 @@ def optimize_command_end_to_end(body: Body, medium: Medium, joints: JointModel, 
                                  "jac": lambda x: derivatives(x)[1]}],
                    options={"maxiter": iterations, "ftol": 1e-7})
     # Verify together, per row: the optimiser's last iterate, the best correction inside the box
-    # it evaluated, and the starting command; keep the best one inside the box.
+    # it evaluated, and the starting command; keep the best one inside the box. A candidate whose
+    # verification does not converge is not kept (the three are then verified one group at a time).
     X = np.concatenate([res.x.reshape(nb, nx), best["x"], np.zeros((nb, nx))])
     cmds = commands_for(X)
-    tr = simulate(body, medium, joints.take(np.tile(np.arange(nb), 3)), cmds, cycles=verify_cycles,
-                  steps_per_cycle=n, alpha0=np.tile(alpha0, (3, 1)))
-    counter["sims"] += 1
-    sl = tr.last_cycle()
-    disp = tr.displacement_per_cycle(verify_discard)[0]
-    f = objective(tr, verify_discard)
-    peak = np.degrees(np.max(np.abs(tr.alpha[:, n * verify_discard:]), axis=(1, 2)))
-    inside = peak <= math.degrees(accept)
+
+    def verify(rows: np.ndarray):
+        tr = simulate(body, medium, joints.take(rows % nb), [cmds[r] for r in rows], cycles=verify_cycles,
+                      steps_per_cycle=n, alpha0=alpha0[rows % nb])
+        counter["sims"] += 1
+        sl = tr.last_cycle()
+        return (tr.displacement_per_cycle(verify_discard)[0], objective(tr, verify_discard),
+                np.degrees(np.max(np.abs(tr.alpha[:, n * verify_discard:]), axis=(1, 2))),
+                tr.rotation_per_cycle(verify_discard), tr.alpha[:, sl], tr.t[sl] - tr.t[sl][0])
+
+    disp, f, peak, rot = np.zeros(3 * nb), np.full(3 * nb, np.inf), np.full(3 * nb, np.inf), np.zeros(3 * nb)
+    last = np.zeros((3 * nb, n + 1, 2))
+    converged = np.ones(3 * nb, bool)
+    groups = [np.arange(3 * nb)]
+    try:
+        parts = [verify(groups[0])]
+    except ConvergenceError:
+        groups = [np.arange(k * nb, (k + 1) * nb) for k in range(3)]
+        parts = []
+        for g in groups:
+            try:
+                parts.append(verify(g))
+            except ConvergenceError:
+                parts.append(None)
+                converged[g] = False
+    t_sl = None
+    for g, part in zip(groups, parts):
+        if part is not None:
+            disp[g], f[g], peak[g], rot[g], last[g], t_sl = part
+    inside = converged & (peak <= math.degrees(accept))
     pick = np.empty(nb, int)
     for i in range(nb):
         rows = np.array([i, nb + i, 2 * nb + i])
+        if not converged[rows].any():
+            raise ConvergenceError(f"end-to-end route: no candidate command of row {i} (not even the starting "
+                                   "command) could be verified by forward simulation")
         ok = rows[inside[rows]]
+        rows = rows[converged[rows]]
         pick[i] = ok[np.argmin(f[ok])] if ok.size else rows[np.argmin(peak[rows])]
     if target is not None:
-        rms = _rms_deg(tr.alpha[pick][:, sl], target.shape(tr.t[sl] - tr.t[sl][0])[None])
+        rms = _rms_deg(last[pick], target.shape(t_sl)[None])
     else:
         rms = np.full(nb, np.nan)
     return EndToEndResult(commands=[cmds[k] for k in pick], displacement_mean=disp[pick],
-                          max_abs_alpha_deg=peak[pick], rotation=tr.rotation_per_cycle(verify_discard)[pick],
-                          rms_error_deg=rms, realised=tr.alpha[pick][:, sl], evaluations=counter["sims"],
+                          max_abs_alpha_deg=peak[pick], rotation=rot[pick],
+                          rms_error_deg=rms, realised=last[pick], evaluations=counter["sims"],
                           elapsed_s=time.perf_counter() - t0, inside_box=inside[pick],
                           joint_limit_deg=math.degrees(joint_limit), tolerance_deg=math.degrees(tolerance))
