@@ -27,6 +27,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..analysis.energetics import CycleEnergetics, gait_energetics
 from ..errors import ConvergenceError, InputError
 from ..joints import JointModel, LinearSpring, RigidJoints
 from ..joints.base import torque_scale
@@ -73,6 +74,7 @@ class OptimizeConfig:
     problem: EmergentProblem = field(default_factory=lambda: EmergentProblem(grid_points=31, refine_iterations=15))
     synthesis: SynthesisSettings = field(default_factory=lambda: SynthesisSettings(iterations=15))
     end_to_end: bool = False
+    stops: bool = True
     polish: bool = True
     polish_below: float = 0.9
     polish_iterations: int = 20
@@ -126,6 +128,7 @@ class OptimizeResult:
     elapsed_s: float
     provenance: dict
     joints: JointModel | None = None
+    optimum_energetics: CycleEnergetics | None = None
     command: FourierGait | None = None
     check: CommandCheck | None = None
     route: str = "synthesised"
@@ -169,6 +172,10 @@ class OptimizeResult:
             "polished_displacement_per_cycle_bl": (float(self.polished_check.displacement_mean[0])
                                                    if self.polished_check is not None else None),
             "max_abs_alpha_deg": [math.degrees(a) for a in o.max_abs_alpha],
+            "objective": self.config.problem.objective,
+            **({"optimal_work_per_cycle_j": float(self.optimum_energetics.work_per_cycle_j[0]),
+                "optimal_towing_efficiency": float(self.optimum_energetics.towing_efficiency[0]),
+                "energetics_pacing": self.optimum_energetics.pacing} if self.optimum_energetics is not None else {}),
             "circle_displacement_per_cycle_bl": o.circle.exact_bl,
             "square_displacement_per_cycle_bl": o.square.exact_bl,
             "synthesis_method": s.method,
@@ -232,28 +239,31 @@ def run(config: OptimizeConfig, progress=None) -> OptimizeResult:
     """Optimise the emergent gait, synthesise its command, polish it where it falls short, verify
     every candidate the same way and return the best inside the box (module docstring).
 
-    ``progress(stage)``, if given, is called with the name of each stage as it starts
-    (``"emergent optimum"``, ``"synthesis"``, ``"polish"``, ``"end-to-end"``).
+    ``progress``, if given, has ``stage(name, total)`` (called as each stage starts: the optimal
+    emergent gait, the command synthesis, the polish, the end-to-end route) and is called
+    ``progress(done, total)`` within a stage (e.g. :class:`swimkit.cli.progress.Progress`).
     """
     t0 = time.perf_counter()
-    say = progress if progress is not None else (lambda stage: None)
+    stage = progress.stage if progress is not None else (lambda name, total=0: None)
     body, medium = config.swimmer.build()
     limit = math.radians(config.joint_limit_deg)
     problem = config.problem if config.problem.joint_limit == limit else _with_limit(config.problem, limit)
-    say("emergent optimum")
+    stage("optimal emergent gait")
     optimum = optimize_emergent_gait(body, medium, problem)
+    energetics = gait_energetics(body, medium, optimum.gait, n_steps=128)
     if config.compliance == "cable":
         joints = cable_joints_for_target(optimum.gait, config.G, medium, body.link_length, k_skin=config.k_skin,
-                                         k_cable=config.k_cable, slack_ratio=config.slack_ratio, joint_limit=limit)
+                                         k_cable=config.k_cable, slack_ratio=config.slack_ratio,
+                                         joint_limit=limit if config.stops else None)
     elif config.compliance == "spring":
         speed = float(np.max(np.abs(optimum.gait.sample(256)[2]))) * body.link_length
         K = 2.0 * torque_scale(medium, body.link_length, speed) if config.stiffness is None else config.stiffness
         joints = LinearSpring(K=K)
     else:
         joints = RigidJoints()
-    say("synthesis")
     st = config.synthesis
-    synth = synthesize_commands(body, medium, joints, optimum.gait, st)
+    stage("command synthesis", st.iterations)
+    synth = synthesize_commands(body, medium, joints, optimum.gait, st, progress=progress)
     learned = CommandCheck(synth.displacement_mean, synth.displacement_std, synth.rotation, synth.rms_error_deg,
                            synth.max_abs_alpha_deg, synth.realised)
     candidates = [("synthesised", synth.commands[0], learned)]
@@ -262,7 +272,7 @@ def run(config: OptimizeConfig, progress=None) -> OptimizeResult:
     polished = polished_check = None
     polish_error = None
     if config.polish and reason is not None and not joints.is_rigid:
-        say("polish")
+        stage(f"polish ({reason})")
         try:
             polished = optimize_command_end_to_end(body, medium, joints, synth.commands, order=2, joint_limit=limit,
                                                    iterations=config.polish_iterations,
@@ -278,7 +288,7 @@ def run(config: OptimizeConfig, progress=None) -> OptimizeResult:
             candidates.append(("polished", polished.commands[0], polished_check))
     e2e = e2e_check = None
     if config.end_to_end:
-        say("end-to-end")
+        stage("end-to-end command optimisation")
         e2e = optimize_command_end_to_end(body, medium, joints, synth.commands, order=2, joint_limit=limit,
                                           steps_per_cycle=st.steps_per_cycle, target=optimum.gait,
                                           verify_cycles=st.verify_cycles, verify_discard=st.discard)
@@ -287,7 +297,8 @@ def run(config: OptimizeConfig, progress=None) -> OptimizeResult:
         candidates.append(("end-to-end", e2e.commands[0], e2e_check))
     route, command, check = candidates[_choose(candidates, config.joint_limit_deg)]
     record = provenance(config=config, body=body, medium=medium, joints=joints, frame=body.frame)
-    return OptimizeResult(config, optimum, synth, e2e, time.perf_counter() - t0, record, joints, command=command,
+    return OptimizeResult(config, optimum, synth, e2e, time.perf_counter() - t0, record, joints, energetics,
+                          command=command,
                           check=check, route=route, polish_reason=reason, polished=polished,
                           polished_check=polished_check, end_to_end_check=e2e_check, polish_error=polish_error)
 
@@ -311,8 +322,6 @@ def write_outputs(result: OptimizeResult, out_dir) -> list:
     t = np.arange(n + 1) * cmd.period / n
     path = out_dir / "command.csv"
     with open(path, "w", newline="") as fh:
-        fh.write(f"# swimkit {result.provenance['swimkit_version']} optimised command ({result.route}); "
-                 "angles in deg\n")
         w = csv.writer(fh)
         w.writerow(["t_s", "psi1_deg", "psi2_deg", "alpha1_target_deg", "alpha2_target_deg"])
         psi = np.degrees(cmd.shape(t))
@@ -341,10 +350,12 @@ def format_summary(result: OptimizeResult) -> str:
     """Readable summary (BL per cycle, degrees)."""
     d = result.to_dict()
     opt = d["optimal_displacement_per_cycle_bl"]
-    lines = [f"optimal emergent gait: {opt:.4f} BL/cycle exact "
+    lines = [f"optimal emergent gait ({d['objective']}): {opt:.4f} BL/cycle exact "
              f"({d['optimal_first_order_displacement_per_cycle_bl']:.4f} first order), peak |alpha| "
              f"{', '.join(f'{a:.1f}' for a in d['max_abs_alpha_deg'])} deg; circle {d['circle_displacement_per_cycle_bl']:.4f}, "
              f"square {d['square_displacement_per_cycle_bl']:.4f}",
+             f"  work into the medium {d['optimal_work_per_cycle_j']:.4g} J per cycle, towing efficiency "
+             f"{d['optimal_towing_efficiency']:.4f}",
              f"synthesised command ({d['synthesis_method']}): {d['synthesised_displacement_per_cycle_bl']:.4f} "
              f"BL/cycle simulated ({d['synthesised_fraction_of_optimum']:.1%} of the optimum), shape RMS error "
              f"{d['synthesised_shape_rms_error_deg']:.2f} deg, peak |alpha| {d['synthesised_max_abs_alpha_deg']:.2f} deg"]
