@@ -41,6 +41,8 @@ from ..validation import check_int, check_nonnegative, check_positive, check_ran
 from .swimmer import SwimmerConfig
 
 COMPLIANCE = ("rigid", "spring", "cable")
+#: Smallest relative gain in displacement for which another polish round is run.
+POLISH_GAIN = 1e-3
 #: Names of the routes a returned command can come from (``command_route``).
 ROUTES = ("synthesised", "polished", "end-to-end")
 
@@ -61,6 +63,12 @@ class OptimizeConfig:
         media against 90.5 % with the study's 12, for about 2 s more).
     polish_max_rms_deg : float
         The polish keeps the realised gait within this RMS distance of the optimum, deg (default 4).
+    polish_rounds : int
+        At most this many polish rounds (default 3), each restarted from the last one's command:
+        a round ends early when a trial command's simulation does not converge (SLSQP then stops
+        at "positive directional derivative"), and a restart goes on from the best command found.
+        The rounds stop when one gains less than :data:`POLISH_GAIN` relative (or ends outside
+        the box).
     """
 
     swimmer: SwimmerConfig = field(default_factory=lambda: SwimmerConfig(medium="granular"))
@@ -79,6 +87,7 @@ class OptimizeConfig:
     polish_below: float = 0.9
     polish_iterations: int = 20
     polish_max_rms_deg: float = 4.0
+    polish_rounds: int = 3
 
     def __post_init__(self) -> None:
         if self.compliance not in COMPLIANCE:
@@ -87,6 +96,7 @@ class OptimizeConfig:
         check_range("polish_below", self.polish_below, 0.0, 1.0, "", low_open=True)
         check_int("polish_iterations", self.polish_iterations, 1, 1000)
         check_positive("polish_max_rms_deg", self.polish_max_rms_deg, "deg")
+        check_int("polish_rounds", self.polish_rounds, 1, 20)
         if self.end_to_end and self.compliance == "rigid":
             raise InputError("end_to_end needs compliant joints (compliance 'spring' or 'cable'), got "
                              "compliance 'rigid'", ("end_to_end", "compliance"))
@@ -137,6 +147,7 @@ class OptimizeResult:
     polished_check: CommandCheck | None = None
     end_to_end_check: CommandCheck | None = None
     polish_error: str | None = None
+    polish_rounds: int = 0
 
     @property
     def inside_box(self) -> bool:
@@ -169,6 +180,7 @@ class OptimizeResult:
             "polish": self.config.polish,
             "polish_reason": self.polish_reason,
             "polish_error": self.polish_error,
+            "polish_rounds": self.polish_rounds,
             "polished_displacement_per_cycle_bl": (float(self.polished_check.displacement_mean[0])
                                                    if self.polished_check is not None else None),
             "max_abs_alpha_deg": [math.degrees(a) for a in o.max_abs_alpha],
@@ -271,20 +283,30 @@ def run(config: OptimizeConfig, progress=None) -> OptimizeResult:
                        config)
     polished = polished_check = None
     polish_error = None
+    polish_rounds = 0
     if config.polish and reason is not None and not joints.is_rigid:
         stage(f"polish ({reason})")
-        try:
-            polished = optimize_command_end_to_end(body, medium, joints, synth.commands, order=2, joint_limit=limit,
-                                                   iterations=config.polish_iterations,
-                                                   steps_per_cycle=st.steps_per_cycle, target=optimum.gait,
-                                                   max_rms_deg=config.polish_max_rms_deg,
-                                                   verify_cycles=st.verify_cycles, verify_discard=st.discard)
-            polished_check = verify_commands(body, medium, joints, polished.commands, optimum.gait,
-                                             st.steps_per_cycle, st.verify_cycles, st.discard)
-        except ConvergenceError as exc:  # reported (polish_error); the synthesised command stands
-            polished = polished_check = None
-            polish_error = str(exc)
-        else:
+        start, start_check = synth.commands, learned
+        for _ in range(config.polish_rounds):
+            try:
+                e = optimize_command_end_to_end(body, medium, joints, start, order=2, joint_limit=limit,
+                                                iterations=config.polish_iterations, steps_per_cycle=st.steps_per_cycle,
+                                                target=optimum.gait, max_rms_deg=config.polish_max_rms_deg,
+                                                verify_cycles=st.verify_cycles, verify_discard=st.discard)
+                e_check = verify_commands(body, medium, joints, e.commands, optimum.gait, st.steps_per_cycle,
+                                          st.verify_cycles, st.discard)
+            except ConvergenceError as exc:  # reported (polish_error); the best command so far stands
+                polish_error = str(exc)
+                break
+            polish_rounds += 1
+            # better: inside the box, and either further than the start or the start was outside
+            gained = float(e_check.displacement_mean[0]) > float(start_check.displacement_mean[0]) * (1 + POLISH_GAIN)
+            if not (e_check.inside_box(config.joint_limit_deg)[0]
+                    and (gained or not start_check.inside_box(config.joint_limit_deg)[0])):
+                break
+            polished, polished_check = e, e_check
+            start, start_check = e.commands, e_check
+        if polished is not None:
             candidates.append(("polished", polished.commands[0], polished_check))
     e2e = e2e_check = None
     if config.end_to_end:
@@ -300,7 +322,8 @@ def run(config: OptimizeConfig, progress=None) -> OptimizeResult:
     return OptimizeResult(config, optimum, synth, e2e, time.perf_counter() - t0, record, joints, energetics,
                           command=command,
                           check=check, route=route, polish_reason=reason, polished=polished,
-                          polished_check=polished_check, end_to_end_check=e2e_check, polish_error=polish_error)
+                          polished_check=polished_check, end_to_end_check=e2e_check, polish_error=polish_error,
+                          polish_rounds=polish_rounds)
 
 
 def _with_limit(problem: EmergentProblem, limit: float) -> EmergentProblem:
@@ -365,9 +388,11 @@ def format_summary(result: OptimizeResult) -> str:
         lines.append(f"falls short ({d['polish_reason']}); polish skipped")
     elif d["polish_error"]:
         lines.append(f"falls short ({d['polish_reason']}); the polish failed: {d['polish_error']}")
+    elif d["polished_displacement_per_cycle_bl"] is None:
+        lines.append(f"falls short ({d['polish_reason']}); the polish found no better command inside the box")
     else:
         lines.append(f"falls short ({d['polish_reason']}): polished end to end to "
-                     f"{d['polished_displacement_per_cycle_bl']:.4f} BL/cycle")
+                     f"{d['polished_displacement_per_cycle_bl']:.4f} BL/cycle ({d['polish_rounds']} round(s))")
     if "end_to_end_inside_box" in d:
         peak = (f"peak |alpha| {d['end_to_end_max_abs_alpha_deg']:.2f} deg (box {result.config.joint_limit_deg:g} "
                 f"+ {d['end_to_end_joint_limit_tolerance_deg']:g} deg), shape RMS error "
