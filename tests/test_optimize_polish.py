@@ -208,3 +208,18 @@ def test_end_to_end_drops_a_candidate_whose_verification_does_not_converge(monke
     monkeypatch.setattr(commands, "simulate", broken)
     with pytest.raises(ConvergenceError, match="no candidate"):
         commands.optimize_command_end_to_end(body, medium, joints, start, **kwargs)
+
+
+def test_cli_no_polish_returns_the_synthesised_command(capsys):
+    """``swimkit optimize --no-polish`` maps onto ``polish=False``: the synthesised command, and the
+    reason it falls short still reported."""
+    import json
+
+    from swimkit.cli import main
+
+    code = main(["optimize", "--G", "1", "--no-polish", "--json", "--quiet", "--elements", "4", "--order", "2",
+                 "--no-refine", "--iterations", "3", "--prediction-grid", "15"])
+    assert code == 0, capsys.readouterr().err
+    d = json.loads(capsys.readouterr().out)
+    assert d["polish"] is False and d["command_route"] == "synthesised" and d["polish_rounds"] == 0
+    assert d["command_displacement_per_cycle_bl"] == d["synthesised_displacement_per_cycle_bl"]
