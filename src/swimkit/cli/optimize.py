@@ -49,6 +49,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="skip the exact-displacement refinement of the height-function optimum")
     g.add_argument("--end-to-end", action="store_true",
                    help="also optimise the command directly on the simulated displacement, for comparison")
+    g.add_argument("--no-polish", action="store_true",
+                   help="return the synthesised command as it is: skip the end-to-end polish that otherwise runs "
+                        "where it reaches less than 0.9 of the optimum or leaves the joint box")
     opt.add_preset(p)
     opt.add_output(p)
 
@@ -84,7 +87,7 @@ def compute(args, progress):
         stops=stops is not None, problem=problem,
         synthesis=SynthesisSettings(order=args.command_order, iterations=args.iterations, steps_per_cycle=steps,
                                     verify_cycles=max(cycles, 2), discard=discard),
-        end_to_end=args.end_to_end)
+        end_to_end=args.end_to_end, polish=not args.no_polish)
     result = optimize_run.run(config, progress=progress)
     progress.close_stage()
     circle_config = compliant_config(args, kind, (opt.value(args, "G"),), stiffness=args.stiffness)

@@ -121,6 +121,79 @@ class SynthesisResult:
     t: np.ndarray
     method: str
     elapsed_s: float
+    max_abs_alpha_deg: np.ndarray | None = None
+
+
+#: How far (deg) a realised joint angle may pass the joint limit and still count as inside the
+#: box. The robot's stops are one-sided springs 20 times stiffer than a taut cable
+#: (:data:`swimkit.joints.cable.STOP_STIFFNESS_REL`), so a joint held at a stop deflects slightly:
+#: the learned commands press them by 0.05-0.1 deg. 0.25 deg (4.4e-3 rad, about 4 tau_ref of stop
+#: torque) admits that deflection but not a command that drives the joint into the stop (the
+#: penalised end-to-end route reported 75.3-76.9 deg against 75).
+JOINT_LIMIT_TOLERANCE_DEG = 0.25
+
+
+@dataclass(frozen=True)
+class CommandCheck:
+    """Forward verification of commands (:func:`verify_commands`), one entry per row.
+
+    Attributes
+    ----------
+    displacement_mean, displacement_std : array (B,)
+        Forward displacement per kept cycle (mean, spread), BL.
+    rotation : array (B,)
+        Net rotation per kept cycle, rad.
+    rms_error_deg : array (B,)
+        RMS distance of the realised gait from the target over the last cycle, deg.
+    max_abs_alpha_deg : array (B,)
+        Peak |alpha_i| of the realised gait over the kept cycles, deg.
+    realised : array (B, n + 1, 2)
+        The realised gait over the last cycle, rad.
+    """
+
+    displacement_mean: np.ndarray
+    displacement_std: np.ndarray
+    rotation: np.ndarray
+    rms_error_deg: np.ndarray
+    max_abs_alpha_deg: np.ndarray
+    realised: np.ndarray
+
+    def inside_box(self, joint_limit_deg: float, tolerance_deg: float | None = None) -> np.ndarray:
+        """Whether each realised gait stays inside the box, ``max |alpha_i| <= joint_limit_deg +
+        tolerance_deg`` (default tolerance :data:`JOINT_LIMIT_TOLERANCE_DEG`), (B,) bool."""
+        tol = JOINT_LIMIT_TOLERANCE_DEG if tolerance_deg is None else tolerance_deg
+        return self.max_abs_alpha_deg <= joint_limit_deg + tol
+
+
+def verify_commands(body: Body, medium: Medium, joints: JointModel, commands: list[Gait], target: Gait,
+                    steps_per_cycle: int = 200, cycles: int = 7, discard: int = 2) -> CommandCheck:
+    """Simulate ``commands`` through ``joints`` and measure what they realise.
+
+    The verification protocol of every command swimkit reports: ``cycles`` cycles of
+    ``steps_per_cycle`` steps from the target's initial shape ``alpha0 = target(0)``, the first
+    ``discard`` dropped as transient. For rigid joints the shape is the command, which repeats
+    identically from its own initial shape: one cycle, none dropped. A user who simulates a
+    written command the same way gets the same numbers.
+    """
+    nb = joints.batch_size or 1
+    if len(commands) != nb:
+        raise InputError(f"need one command per joint-model row ({nb}), got {len(commands)}")
+    check_int("steps_per_cycle", steps_per_cycle, 16)
+    check_int("cycles", cycles, 1, 100)
+    check_int("discard", discard, 0, cycles - 1)
+    n = steps_per_cycle
+    a_star = target.shape(np.arange(n + 1) * target.period / n)
+    if joints.is_rigid:
+        cycles, discard, alpha0 = 1, 0, None
+    else:
+        alpha0 = np.broadcast_to(a_star[0], (nb, 2))
+    tr = simulate(body, medium, joints, commands, cycles=cycles, steps_per_cycle=n, alpha0=alpha0)
+    sl = tr.last_cycle()
+    mean, std = tr.displacement_per_cycle(discard)
+    return CommandCheck(displacement_mean=mean, displacement_std=std, rotation=tr.rotation_per_cycle(discard),
+                        rms_error_deg=_rms_deg(tr.alpha[:, sl], a_star[None]),
+                        max_abs_alpha_deg=np.degrees(np.max(np.abs(tr.alpha[:, n * discard:]), axis=(1, 2))),
+                        realised=tr.alpha[:, sl])
 
 
 def _rms_deg(alpha: np.ndarray, target: np.ndarray) -> np.ndarray:
@@ -186,30 +259,16 @@ def synthesize_commands(body: Body, medium: Medium, joints: JointModel, target: 
                 # of motion (the granular map depends on the direction of alpha_dot, not only on the path).
                 update = update + settings.derivative_gain * np.gradient(err, t, axis=1)[:, :-1]
             commands = _project(t[:-1], current + settings.gain * update, settings.order, T)
-    if joints.is_rigid:
-        # A prescribed shape repeats identically and has no transient: one cycle is every cycle
-        # (and the initial shape is the command's, so alpha0 is not set).
-        verify_cycles, discard, alpha0 = 1, 0, None
-    else:
-        verify_cycles, discard, alpha0 = settings.verify_cycles, settings.discard, np.broadcast_to(a_star[0], (nb, 2))
-    tr = simulate(body, medium, joints, commands, cycles=verify_cycles, steps_per_cycle=n, alpha0=alpha0)
-    sl = tr.last_cycle()
-    mean, std = tr.displacement_per_cycle(discard)
-    rms = _rms_deg(tr.alpha[:, sl], a_star[None])
-    hist = np.array(history) if history else rms[None]
-    return SynthesisResult(commands=commands, displacement_mean=mean, displacement_std=std,
-                           rotation=tr.rotation_per_cycle(discard), rms_error_deg=rms,
-                           history_deg=hist, realised=tr.alpha[:, sl], t=t, method=method,
-                           elapsed_s=time.perf_counter() - start)
-
-
-#: How far (deg) a realised joint angle may pass the joint limit and still count as inside the
-#: box. The robot's stops are one-sided springs 20 times stiffer than a taut cable
-#: (:data:`swimkit.joints.cable.STOP_STIFFNESS_REL`), so a joint held at a stop deflects slightly:
-#: the learned commands press them by 0.05-0.1 deg. 0.25 deg (4.4e-3 rad, about 4 tau_ref of stop
-#: torque) admits that deflection but not a command that drives the joint into the stop (the
-#: penalised end-to-end route reported 75.3-76.9 deg against 75).
-JOINT_LIMIT_TOLERANCE_DEG = 0.25
+    # A prescribed shape (rigid joints) repeats identically and has no transient: verify_commands
+    # simulates one cycle from the command's own initial shape.
+    check = verify_commands(body, medium, joints, commands, target, steps_per_cycle=n,
+                            cycles=settings.verify_cycles, discard=settings.discard)
+    hist = np.array(history) if history else check.rms_error_deg[None]
+    return SynthesisResult(commands=commands, displacement_mean=check.displacement_mean,
+                           displacement_std=check.displacement_std, rotation=check.rotation,
+                           rms_error_deg=check.rms_error_deg, history_deg=hist, realised=check.realised, t=t,
+                           method=method, elapsed_s=time.perf_counter() - start,
+                           max_abs_alpha_deg=check.max_abs_alpha_deg)
 
 
 @dataclass(frozen=True)
@@ -280,7 +339,9 @@ def optimize_command_end_to_end(body: Body, medium: Medium, joints: JointModel, 
     starting command are verified together by a ``verify_cycles``-cycle simulation
     (``verify_discard`` cycles dropped); per row the best one (by the objective) inside the box is
     returned, so the reported gait always satisfies ``max |alpha_i| <= joint_limit + tolerance``
-    unless neither is inside (``inside_box`` False; the one of smaller peak is returned). The
+    unless neither is inside (``inside_box`` False; the one of smaller peak is returned). A
+    candidate whose verification does not converge is dropped; if none of a row's can be verified,
+    :class:`~swimkit.errors.ConvergenceError` is raised. The
     tolerance (default :data:`JOINT_LIMIT_TOLERANCE_DEG`) admits the deflection of stiff joint
     stops; the optimiser keeps 0.2 of it in reserve for the difference between its short runs and
     the verification run. (Constraining at the limit itself fails: a joint held at a stop hardly
@@ -392,46 +453,55 @@ def optimize_command_end_to_end(body: Body, medium: Medium, joints: JointModel, 
                                  "jac": lambda x: derivatives(x)[1]}],
                    options={"maxiter": iterations, "ftol": 1e-7})
     # Verify together, per row: the optimiser's last iterate, the best correction inside the box
-    # it evaluated, and the starting command; keep the best one inside the box.
+    # it evaluated, and the starting command; keep the best one inside the box. A candidate whose
+    # verification does not converge is not kept (the three are then verified one group at a time).
     X = np.concatenate([res.x.reshape(nb, nx), best["x"], np.zeros((nb, nx))])
-    try:
-        tr = simulate(body, medium, joints.take(np.tile(np.arange(nb), 3)), commands_for(X), cycles=verify_cycles,
-                      steps_per_cycle=n, alpha0=np.tile(alpha0, (3, 1)))
-    except ConvergenceError:
-        # a candidate in an infeasible region of command space (see the docstring): verify the
-        # candidates one by one and keep those that simulate; none for a row is an error
-        ok_rows = []
-        for r in range(3 * nb):
-            try:
-                simulate(body, medium, joints.take(np.array([r % nb])), commands_for(X[r:r + 1]), cycles=1,
-                         steps_per_cycle=n, alpha0=alpha0[r % nb:r % nb + 1])
-                ok_rows.append(r)
-            except ConvergenceError:
-                pass
-        if any(not any(r % nb == i for r in ok_rows) for i in range(nb)):
-            raise
-        # rows that fail are replaced by a row of the same batch row that simulates
-        X = np.stack([X[r] if r in ok_rows else X[next(q for q in ok_rows if q % nb == r % nb)] for r in range(3 * nb)])
-        tr = simulate(body, medium, joints.take(np.tile(np.arange(nb), 3)), commands_for(X), cycles=verify_cycles,
-                      steps_per_cycle=n, alpha0=np.tile(alpha0, (3, 1)))
     cmds = commands_for(X)
-    counter["sims"] += 1
-    sl = tr.last_cycle()
-    disp = tr.displacement_per_cycle(verify_discard)[0]
-    f = objective(tr, verify_discard)
-    peak = np.degrees(np.max(np.abs(tr.alpha[:, n * verify_discard:]), axis=(1, 2)))
-    inside = peak <= math.degrees(accept)
+
+    def verify(rows: np.ndarray):
+        tr = simulate(body, medium, joints.take(rows % nb), [cmds[r] for r in rows], cycles=verify_cycles,
+                      steps_per_cycle=n, alpha0=alpha0[rows % nb])
+        counter["sims"] += 1
+        sl = tr.last_cycle()
+        return (tr.displacement_per_cycle(verify_discard)[0], objective(tr, verify_discard),
+                np.degrees(np.max(np.abs(tr.alpha[:, n * verify_discard:]), axis=(1, 2))),
+                tr.rotation_per_cycle(verify_discard), tr.alpha[:, sl], tr.t[sl] - tr.t[sl][0])
+
+    disp, f, peak, rot = np.zeros(3 * nb), np.full(3 * nb, np.inf), np.full(3 * nb, np.inf), np.zeros(3 * nb)
+    last = np.zeros((3 * nb, n + 1, 2))
+    converged = np.ones(3 * nb, bool)
+    groups = [np.arange(3 * nb)]
+    try:
+        parts = [verify(groups[0])]
+    except ConvergenceError:
+        groups = [np.arange(k * nb, (k + 1) * nb) for k in range(3)]
+        parts = []
+        for g in groups:
+            try:
+                parts.append(verify(g))
+            except ConvergenceError:
+                parts.append(None)
+                converged[g] = False
+    t_sl = None
+    for g, part in zip(groups, parts):
+        if part is not None:
+            disp[g], f[g], peak[g], rot[g], last[g], t_sl = part
+    inside = converged & (peak <= math.degrees(accept))
     pick = np.empty(nb, int)
     for i in range(nb):
         rows = np.array([i, nb + i, 2 * nb + i])
+        if not converged[rows].any():
+            raise ConvergenceError(f"end-to-end route: no candidate command of row {i} (not even the starting "
+                                   "command) could be verified by forward simulation")
         ok = rows[inside[rows]]
+        rows = rows[converged[rows]]
         pick[i] = ok[np.argmin(f[ok])] if ok.size else rows[np.argmin(peak[rows])]
     if target is not None:
-        rms = _rms_deg(tr.alpha[pick][:, sl], target.shape(tr.t[sl] - tr.t[sl][0])[None])
+        rms = _rms_deg(last[pick], target.shape(t_sl)[None])
     else:
         rms = np.full(nb, np.nan)
     return EndToEndResult(commands=[cmds[k] for k in pick], displacement_mean=disp[pick],
-                          max_abs_alpha_deg=peak[pick], rotation=tr.rotation_per_cycle(verify_discard)[pick],
-                          rms_error_deg=rms, realised=tr.alpha[pick][:, sl], evaluations=counter["sims"],
+                          max_abs_alpha_deg=peak[pick], rotation=rot[pick],
+                          rms_error_deg=rms, realised=last[pick], evaluations=counter["sims"],
                           elapsed_s=time.perf_counter() - t0, inside_box=inside[pick],
                           joint_limit_deg=math.degrees(joint_limit), tolerance_deg=math.degrees(tolerance))

@@ -61,8 +61,8 @@ def plot_claims_map(result):
     a3.legend(fontsize=7, loc="upper right")
     a3.grid(alpha=0.3)
     fig.suptitle(f"The paper's claims over the parameters it does not give: granular medium (C_F/C_S "
-                 f"{b.friction_ratio:g}, gamma0 {b.gamma0_deg:g} deg), paper robot (T head, frame average), circle "
-                 f"A = 60 deg through the cable scheme at G = 0 ... 1.25 (slack {b.slack_ratio:g}, k_cable "
+                 f"{b.friction_ratio:g}, gamma0 {b.gamma0_deg:g} deg), paper robot (T head, frame average)\n"
+                 f"circle A = 60 deg through the cable scheme at G = 0 ... 1.25 (slack {b.slack_ratio:g}, k_cable "
                  f"{b.k_cable_rel:g} tau_ref, stops at 75 deg)", fontsize=9)
     return fig
 
