@@ -28,7 +28,7 @@ ALPHA_DOT = RNG.normal(size=(12, 2))
 @pytest.mark.parametrize("frame", ["average", "middle"])
 def test_net_force_vanishes_and_power_balances(name, frame):
     # Power balance: with zero net wrench, joint power tau . alpha_dot equals the power dissipated
-    # in the medium, -sum f . v ds (virtual work; physics.md section 3).
+    # in the medium, -sum f . v ds (virtual work; docs/model.md section 3).
     body = sk.Body(head=True, frame=frame, elements_per_link=6, head_elements=3)
     medium = sk.preset(name)
     res = balance(body, medium, ALPHA, ALPHA_DOT)

@@ -29,7 +29,7 @@ def test_jacobian_matches_finite_differences(frame, head):
 
 @pytest.mark.parametrize("frame", ["average", "middle"])
 def test_body_frame_definition(frame):
-    # physics.md section 1: average frame = mean of link centres and link angles; middle = link 2
+    # docs/model.md section 1: average frame = mean of link centres and link angles; middle = link 2
     body = sk.Body(frame=frame, elements_per_link=4)
     g = body.geometry(SHAPES)
     centres = 0.5 * (g.backbone[:, :-1] + g.backbone[:, 1:])

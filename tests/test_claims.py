@@ -74,3 +74,17 @@ def test_a_tiny_map_runs_and_counts():
     assert np.all(res.deviation[1, 1:] > res.deviation[0, 1:])
     ds = res.to_dataset()
     assert ds["claims_held"].dims == ("slack_ratio",) and ds["displacement_per_cycle_bl"].shape == (2, 6)
+
+
+@pytest.mark.slow
+def test_on_the_defaults_the_claims_the_docs_say_hold_do_hold():
+    """docs/claims.md: with the defaults every mapped claim holds except "hardly deforms at
+    G = 0.25" (deviation 0.249); at the built-in preset paper-claims all seven hold."""
+    cfg = claims.ClaimsMapConfig(axes={"slack_ratio": (claims.CableParameters().slack_ratio,)}, cycles=7, discard=2)
+    d, dev, area = claims.measure(claims.CableParameters(), cfg)
+    verdicts = claims.evaluate(d, dev, area)
+    assert [k for k, v in verdicts.items() if not v] == ["shape_G025_hardly_deforms"]
+    assert dev[1] == pytest.approx(0.249, abs=0.005)
+    d, dev, area = claims.measure(claims.CLAIMS_PARAMETERS, cfg)
+    assert all(claims.evaluate(d, dev, area).values())
+    assert (dev[1], dev[3]) == pytest.approx((0.093, 0.207), abs=0.002)

@@ -119,7 +119,7 @@ def test_head_breaks_fore_aft_symmetry(viscous=None):
 
 
 def test_granular_connection_invariant_under_force_scaling():
-    # physics.md section 2: the kinematics depend only on coefficient ratios and gamma0
+    # docs/model.md section 2: the kinematics depend only on coefficient ratios and gamma0
     body = sk.Body(head=True, elements_per_link=6, head_elements=3)
     medium = sk.preset("granular")
     A = local_connection(body, medium, SHAPES).matrix

@@ -19,7 +19,7 @@ GAITS = [sk.CircleGait(1.0, 1.0), sk.CircleGait(0.5, 1.0, center=(0.5, 0.2)),
 
 @pytest.mark.parametrize("frame", ["average", "middle"])
 def test_isotropic_drag_gives_no_net_translation(frame):
-    # physics.md section 2 says r = 1 "must give zero net displacement for every gait". That holds
+    # docs/model.md section 2 says r = 1 "must give zero net displacement for every gait". That holds
     # for the translation of the body's centroid (net force -c sum v ds = 0 pins the
     # length-weighted centroid), but NOT for the rotation: the zero-torque constraint is the
     # zero-angular-momentum constraint of a uniform wire, which allows net reorientation by
@@ -47,7 +47,7 @@ def test_isotropic_drag_gives_no_net_translation(frame):
 
 def test_area_integral_equals_line_integral_viscous():
     # Stokes: the area integral of the pointwise curl over the enclosed region equals the line
-    # integral of A (physics.md section 3: "must agree to numerical precision")
+    # integral of A (docs/model.md section 3: "must agree to numerical precision")
     body = sk.Body(head=True, elements_per_link=6, head_elements=3)
     for gait in (GAITS[1], GAITS[3]):
         cd = cycle_displacement(body, sk.preset("viscous"), gait, n_steps=16, n_t=96, n_r=10)

@@ -1,4 +1,4 @@
-"""Forward and inverse dynamics of the compliant swimmer (physics.md sections 4-5, issue 3)."""
+"""Forward and inverse dynamics of the compliant swimmer (docs/model.md sections 4-5, issue 3)."""
 
 import math
 
@@ -125,7 +125,7 @@ def test_batched_sweep_equals_single_runs():
 
 
 def test_paper_claims_for_the_circular_command():
-    """physics.md section 7 on the default granular preset: the emergent gait follows the circle at
+    """docs/model.md section 7 on the default granular preset: the emergent gait follows the circle at
     G = 0 and collapses at G = 1.25; displacement has a plateau to G ~ 0.25-0.5, then falls."""
     Gs = np.array([0.0, 0.25, 0.5, 0.75, 1.0, 1.25])
     tr = simulate(BODY, GRANULAR, CableJoints.for_command(CMD, Gs, GRANULAR, 0.1), CMD, cycles=5, steps_per_cycle=150)

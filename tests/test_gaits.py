@@ -21,7 +21,7 @@ def test_velocity_matches_finite_difference(gait):
 
 
 def test_circle_values():
-    # physics.md section 7: alpha1 = A cos(2 pi t / T), alpha2 = A sin(2 pi t / T)
+    # docs/model.md section 7: alpha1 = A cos(2 pi t / T), alpha2 = A sin(2 pi t / T)
     g = sk.CircleGait(np.pi / 3, 10.0)
     np.testing.assert_allclose(g.shape(np.array([0.0, 2.5])), [[np.pi / 3, 0.0], [0.0, np.pi / 3]], atol=1e-15)
 

@@ -1,4 +1,4 @@
-"""Joint models: the cable scheme's compliant region, torques and cable commands (physics.md s. 4)."""
+"""Joint models: the cable scheme's compliant region, torques and cable commands (docs/model.md s. 4)."""
 
 import math
 
@@ -35,7 +35,7 @@ def test_G_half_is_directionally_compliant_outward():
 def test_G1_is_bidirectionally_compliant_at_zero_command():
     c = 1.5
     lo, hi = CableJoints(G=1.0, amplitude=A, slack_ratio=c).region(np.zeros((1, 2)))
-    # gamma = A: alpha_min = A - c A, alpha_max = -A + c A (physics.md section 4 formulas)
+    # gamma = A: alpha_min = A - c A, alpha_max = -A + c A (docs/model.md section 4 formulas)
     np.testing.assert_allclose(lo, (1 - c) * A)
     np.testing.assert_allclose(hi, (c - 1) * A)
 

@@ -242,7 +242,7 @@ def _straight(period: float = 1.0) -> FourierGait:
 def test_tow_of_a_straight_rod_in_viscous_drag(engine):
     # A straight rod of length L (no head) towed by F at its centre in linear RFT moves at
     # F / (c_par L) along its axis and F / (c_perp L) across it, without turning (the drag
-    # tensor of a straight rod is c_par L t t^T + c_perp L n n^T; physics.md section 2).
+    # tensor of a straight rod is c_par L t t^T + c_perp L n n^T; docs/model.md section 2).
     body = Body(elements_per_link=4)
     medium = ViscousMedium(drag_coefficient=2.0, drag_ratio=2.0)
     L = body.body_length

@@ -67,7 +67,7 @@ def test_tn_kernel_equals_cartesian_law(medium):
 
 
 def test_viscous_drag_values():
-    # reference: f = -c_par (v.t) t - c_perp (v.n) n, c_perp = r c_par (physics.md section 2)
+    # reference: f = -c_par (v.t) t - c_perp (v.n) n, c_perp = r c_par (docs/model.md section 2)
     m = ViscousMedium(drag_coefficient=2.0, drag_ratio=3.0)
     t = np.array([1.0, 0.0])
     np.testing.assert_allclose(m.force(np.array([0.1, 0.0]), t), [-0.2, 0.0])
