@@ -5,5 +5,6 @@ from .circle import CircleGait
 from .fourier import FourierGait
 from .shifted import PhaseShifted
 from .sampled import SampledGait
+from .serpenoid import SerpenoidGait
 
-__all__ = ["Gait", "CircleGait", "FourierGait", "SampledGait", "PhaseShifted", "check_joint_limits"]
+__all__ = ["Gait", "CircleGait", "FourierGait", "SampledGait", "SerpenoidGait", "PhaseShifted", "check_joint_limits"]
