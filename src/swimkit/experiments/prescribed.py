@@ -32,7 +32,7 @@ import numpy as np
 
 from ..analysis.energetics import CycleEnergetics, gait_energetics
 from ..errors import InputError
-from ..gaits import CircleGait
+from ..gaits import CircleGait, SerpenoidGait
 from ..gaits.base import Gait
 from ..geometry import se2
 from ..geometry.body import Body
@@ -49,7 +49,7 @@ from ..validation import check_int, check_range
 from . import predictions
 from .swimmer import SwimmerConfig
 
-GAITS = ("circle",)
+GAITS = ("circle", "serpenoid")
 AREA_METHODS = ("auto", "pointwise", "grid")
 
 #: Time steps of the exact integration and samples of the line/area integrals per cycle.
@@ -68,10 +68,12 @@ class PrescribedConfig:
     Parameters
     ----------
     swimmer : SwimmerConfig
-    gait : {"circle"}
-        Gait family (the paper's circle: ``alpha1 = A cos(2 pi t/T)``, ``alpha2 = A sin(2 pi t/T)``).
+    gait : {"circle", "serpenoid"}
+        Gait family: the paper's circle ``alpha1 = A cos(2 pi t/T)``, ``alpha2 = A sin(2 pi t/T)``
+        (3 links only), or the serpenoid travelling wave ``alpha_i = A sin(2 pi t/T - 2 pi K (i-1)/N_j)``
+        (:class:`~swimkit.gaits.SerpenoidGait`, any number of links).
     amplitude_deg : float
-        Circle radius in shape space, degrees (paper: 60).
+        Circle radius in shape space, or the serpenoid amplitude A, degrees (paper: 60).
     period_s : float
         Gait period, s (paper: 10).
     cycles : int
@@ -82,6 +84,12 @@ class PrescribedConfig:
         Grid of the ``grid`` method (points per axis; margin beyond the gait's peak angle, deg).
     mass_kg : float or None
         Robot mass, kg, for the cost of transport; None reports none.
+    wave_number : float
+        Serpenoid only: K, wavelengths over the joints (default 1/2: with 2 joints, the circle).
+
+    With more than 3 links (more than 2 joints) the area integrals and the predictions of other
+    frames need a 2-D shape plane and are not computed (reported as None); the exact displacement,
+    the line integrals of the connection and of the exact body velocity are dimension-free.
     """
 
     swimmer: SwimmerConfig = field(default_factory=SwimmerConfig)
@@ -93,12 +101,17 @@ class PrescribedConfig:
     grid_points: int = GRID_POINTS
     grid_margin_deg: float = GRID_MARGIN_DEG
     mass_kg: float | None = None
+    wave_number: float = 0.5
 
     def __post_init__(self) -> None:
         if self.mass_kg is not None:
             check_range("mass", self.mass_kg, 0.0, 1e6, "kg", low_open=True)
         if self.gait not in GAITS:
             raise InputError(f"gait must be one of {GAITS}, got {self.gait!r}")
+        if self.gait == "circle" and self.swimmer.n_links != 3:
+            raise InputError(f"the circle gait needs 3 links (2 joints); got n_links = {self.swimmer.n_links} "
+                             "(use the serpenoid gait)", ("gait", "n_links"))
+        check_range("wave_number", self.wave_number, -100.0, 100.0, "dimensionless")
         check_range("amplitude", self.amplitude_deg, 0.0, 120.0, "deg", low_open=True)
         check_range("period", self.period_s, 0.0, 1e6, "s", low_open=True)
         check_int("cycles", self.cycles, 1, 10**6)
@@ -114,7 +127,16 @@ class PrescribedConfig:
         return "pointwise" if self.swimmer.medium == "viscous" else "grid"
 
     def build_gait(self) -> Gait:
-        return CircleGait(amplitude=math.radians(self.amplitude_deg), period=self.period_s)
+        return build_gait(self.gait, self.amplitude_deg, self.period_s, self.wave_number, self.swimmer.n_joints)
+
+
+def build_gait(name: str, amplitude_deg: float, period_s: float, wave_number: float, n_joints: int) -> Gait:
+    """The gait of a family name: ``"circle"`` (2 joints) or ``"serpenoid"`` (any number)."""
+    if name == "serpenoid":
+        return SerpenoidGait(math.radians(amplitude_deg), period_s, wave_number, n_joints)
+    if n_joints != 2:
+        raise InputError(f"the circle gait needs 2 joints (3 links); got {n_joints} joints", "gait")
+    return CircleGait(amplitude=math.radians(amplitude_deg), period=period_s)
 
 
 @dataclass(frozen=True)
@@ -138,6 +160,10 @@ class PrescribedResult:
         sw = cfg.swimmer
         body, medium = sw.build()
         out = dict(self.displacement.summary())
+        if body.n_joints != 2:  # area integrals need a 2-D shape plane
+            out["height_function_prediction_bl"] = None
+            out["total_curvature_prediction_bl"] = None
+            out["direction_aware_prediction_bl"] = None
         out.update({
             "exact_displacement_per_cycle_bl": [float(self.displacement.exact[0] / bl),
                                                 float(self.displacement.exact[1] / bl)],
@@ -157,6 +183,8 @@ class PrescribedResult:
             "parameters": {
                 **sw.parameters(),
                 "gait": cfg.gait,
+                **({"wave_number": cfg.wave_number, "gait_parameters": self.config.build_gait().describe()}
+                   if cfg.gait == "serpenoid" else {}),
                 "amplitude_deg": cfg.amplitude_deg,
                 "period_s": cfg.period_s,
                 "cycles": cfg.cycles,
@@ -224,6 +252,8 @@ def run(config: PrescribedConfig, field: ConnectionField | None = None) -> Presc
     body, medium = config.swimmer.build()
     gait = config.build_gait()
     t0 = time.perf_counter()
+    if body.n_joints != 2:
+        return _run_n_joints(config, body, medium, gait, t0)
     method = config.resolved_area_method
     grid = gait_grid(gait, config.grid_points, config.grid_margin_deg)
     if method == "pointwise":
@@ -259,21 +289,43 @@ def run(config: PrescribedConfig, field: ConnectionField | None = None) -> Presc
                             frame_predictions=by_frame, frame_grid=grid)
 
 
+def _run_n_joints(config: PrescribedConfig, body: Body, medium: Medium, gait: Gait, t0: float) -> PrescribedResult:
+    """:func:`run` for a chain of other than 2 joints: exact motion and the two line integrals
+    (area integrals and the other frames' predictions need a 2-D shape plane: NaN inside, None
+    in :meth:`PrescribedResult.to_dict`)."""
+    poses, vel_int = exact_motion(body, medium, gait, N_STEPS)
+    line = line_integral(connection_function(body, medium), gait, N_T)
+    none = np.full(3, np.nan)
+    disp = CycleDisplacement(exact=poses[-1], velocity_integral=vel_int, line_integral=line, curl_integral=none,
+                             total_curvature_integral=none, body_length=body.body_length, frame=body.frame)
+    energetics = gait_energetics(body, medium, gait, n_steps=N_STEPS, mass=config.mass_kg)
+    label = f"none ({body.n_joints} joints: area integrals need a 2-D shape plane)"
+    prov = provenance(body=body, medium=medium, gait=gait, frame=config.swimmer.frame, area_integral_method=label)
+    return PrescribedResult(config=config, displacement=disp, total_pose=repeat_pose(disp.exact, config.cycles),
+                            area_integral_method=label, elapsed_s=time.perf_counter() - t0, provenance=prov,
+                            energetics=energetics)
+
+
+def _bl(x) -> str:
+    return " n/a (needs 2 joints)" if x is None else f"{x: .6f} BL"
+
+
 def format_summary(result: PrescribedResult) -> str:
     """A readable multi-line summary for the terminal."""
     d = result.to_dict()
     cfg = result.config
     lines = [
-        f"{cfg.gait} gait, amplitude {cfg.amplitude_deg:g} deg, period {cfg.period_s:g} s in "
+        f"{cfg.gait} gait, amplitude {cfg.amplitude_deg:g} deg, period {cfg.period_s:g} s"
+        + (f", wave number {cfg.wave_number:g}" if cfg.gait == "serpenoid" else "") + " in "
         f"{cfg.swimmer.label()}",
         f"  displacement per cycle (exact SE(2))   {d['displacement_per_cycle_bl']: .6f} BL"
         f"   (lateral {d['lateral_displacement_per_cycle_bl']: .2e} BL)",
         f"  rotation per cycle                     {d['rotation_per_cycle_rad']: .2e} rad",
-        f"  height-function prediction (curl)      {d['height_function_prediction_bl']: .6f} BL",
-        f"  total-curvature prediction             {d['total_curvature_prediction_bl']: .6f} BL",
+        f"  height-function prediction (curl)      {_bl(d['height_function_prediction_bl'])}",
+        f"  total-curvature prediction             {_bl(d['total_curvature_prediction_bl'])}",
         f"  line integral of A                     {d['line_integral_prediction_bl']: .6f} BL",
         f"  line integral of exact xi              {d['velocity_line_integral_prediction_bl']: .6f} BL",
-        f"  direction-aware prediction (xi grid)   {d['direction_aware_prediction_bl']: .6f} BL",
+        f"  direction-aware prediction (xi grid)   {_bl(d.get('direction_aware_prediction_bl'))}",
         f"  over {cfg.cycles} cycle(s): {d['total_displacement_bl']:.6f} BL forward, "
         f"{d['total_lateral_displacement_bl']:.2e} BL lateral, {d['total_rotation_rad']:.2e} rad",
         f"  work into the medium per cycle         {d['work_per_cycle_j']:.4g} J (positive actuator work "

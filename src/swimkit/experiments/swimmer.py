@@ -19,6 +19,8 @@ MEDIA = ("viscous", "granular")
 #: Granular coefficients a config may override (SI; gamma0 in rad).
 GRANULAR_OVERRIDES = ("C_S", "C_F", "gamma0", "C_L", "v0")
 FRAMES = ("average", "middle", "optimal")
+#: Link counts an experiment accepts (the paper's robot has 3).
+MIN_LINKS, MAX_LINKS = 2, 12
 
 
 @dataclass(frozen=True)
@@ -42,7 +44,7 @@ class SwimmerConfig:
         frame computed on each experiment's shape grid; the body itself (simulations, the
         trajectory files) then runs in the average frame (:attr:`body_frame`).
     link_length : float
-        Length of each of the 3 links, m.
+        Length of each link, m (body length = ``n_links`` x this).
     diameter : float
         Body diameter (T-head length), m.
     elements_per_link : int
@@ -51,6 +53,9 @@ class SwimmerConfig:
         Granular only: coefficients that replace the preset's, as ``(name, value)`` pairs with
         names ``C_S, C_F, gamma0, C_L, v0`` (SI, gamma0 in rad), e.g. from a calibrated preset
         file (``--preset``).
+    n_links : int
+        Number of links, 2 to 12 (default 3, the paper's robot: 2 joints). Fields, frames other than
+        average and middle, and the optimiser need exactly 3 links (2 joints).
     """
 
     medium: str = "viscous"
@@ -62,8 +67,13 @@ class SwimmerConfig:
     diameter: float = 0.075
     elements_per_link: int = 12
     granular: tuple = ()
+    n_links: int = 3
 
     def __post_init__(self) -> None:
+        check_int("n_links", self.n_links, MIN_LINKS, MAX_LINKS)
+        if self.n_links != 3 and self.frame == "optimal":
+            raise InputError(f"frame 'optimal' needs 3 links (2 joints, a 2-D shape grid); got n_links = {self.n_links}",
+                             ("frame", "n_links"))
         if self.granular:
             if self.medium != "granular":
                 raise InputError("granular coefficients (of a preset file) apply only to medium 'granular'",
@@ -87,6 +97,16 @@ class SwimmerConfig:
         check_int("elements_per_link", self.elements_per_link, 1, 10000)
 
     @property
+    def n_joints(self) -> int:
+        """Number of joints, ``n_links - 1``."""
+        return self.n_links - 1
+
+    def require_two_joints(self, what: str) -> None:
+        """An :class:`InputError` naming ``what`` unless the body has 3 links (2 joints)."""
+        if self.n_links != 3:
+            raise InputError(f"{what} needs 3 links (2 joints); got n_links = {self.n_links}", "n_links")
+
+    @property
     def body_frame(self) -> str:
         """The frame the :class:`Body` is built with: ``frame``, or ``"average"`` (the base of the
         optimal frame) for ``"optimal"``."""
@@ -99,8 +119,8 @@ class SwimmerConfig:
         return replace(self, medium=medium, drag_ratio=None, drag_coefficient=None)
 
     def build_body(self) -> Body:
-        """The :class:`~swimkit.geometry.body.Body` (3 links)."""
-        return Body(n_links=3, link_length=self.link_length, diameter=self.diameter, head=self.head,
+        """The :class:`~swimkit.geometry.body.Body` (``n_links`` links)."""
+        return Body(n_links=self.n_links, link_length=self.link_length, diameter=self.diameter, head=self.head,
                     elements_per_link=self.elements_per_link, frame=self.body_frame)
 
     def build_medium(self) -> Medium:
@@ -141,7 +161,7 @@ class SwimmerConfig:
         """Short human-readable description."""
         body = self.build_body()
         med = self.build_medium()
-        return (f"{getattr(med, 'name', self.medium)}; 3 x {self.link_length:g} m links"
+        return (f"{getattr(med, 'name', self.medium)}; {self.n_links} x {self.link_length:g} m links"
                 f"{', T head' if self.head else ', no head'}; frame {self.frame}; BL = {body.body_length:g} m")
 
 
