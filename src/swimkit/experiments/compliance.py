@@ -28,7 +28,8 @@ from ..analysis.energetics import pacing_note
 from ..dynamics.forward import simulate
 from ..dynamics.trajectory import Trajectory
 from ..errors import InputError
-from ..gaits import CircleGait, SampledGait
+from ..gaits import SampledGait
+from ..gaits.base import Gait
 from ..io.objects import from_json, register, to_json
 from ..joints import CableJoints, JointModel, LinearSpring, RigidJoints
 from ..joints.base import torque_scale
@@ -84,6 +85,17 @@ class CompliantRunConfig:
     mass_kg : float or None
         Robot mass, kg, for the cost of transport (:mod:`swimkit.analysis.energetics`); None
         reports none.
+    gait : {"circle", "serpenoid"}
+        Command family: the paper's circle (3 links) or the serpenoid travelling wave
+        (:class:`~swimkit.gaits.SerpenoidGait`, any number of links; springs and cables at every
+        joint).
+    wave_number : float
+        Serpenoid only: K, wavelengths over the joints.
+
+    With other than 2 joints no connection field is computed: the height-function, total-curvature
+    and direction-aware predictions are NaN in :meth:`CompliantRunResult.rows` (None in JSON) and
+    :attr:`CompliantRunResult.field` is None; the simulated displacement and the line integral of
+    the simulated body velocity are reported.
     """
 
     swimmer: SwimmerConfig = field(default_factory=lambda: SwimmerConfig(medium="granular"))
@@ -101,10 +113,13 @@ class CompliantRunConfig:
     grid_points: int = 41
     joint_limit_deg: float | None = 75.0
     mass_kg: float | None = None
+    gait: str = "circle"
+    wave_number: float = 0.5
 
     def __post_init__(self) -> None:
         if self.mass_kg is not None:
             check_positive("mass", self.mass_kg, "kg")
+        self.command()  # checks the gait family against the body's joints
         if self.compliance not in COMPLIANCE:
             raise InputError(f"compliance must be one of {COMPLIANCE}, got {self.compliance!r}")
         if len(self.G_values) == 0:
@@ -135,9 +150,11 @@ class CompliantRunConfig:
         if self.k_cable is not None:
             check_positive("k_cable", self.k_cable, "N m/rad")
 
-    def command(self) -> CircleGait:
-        """The commanded circle psi(t)."""
-        return CircleGait(amplitude=math.radians(self.amplitude_deg), period=self.period)
+    def command(self) -> Gait:
+        """The commanded gait psi(t): the circle, or the serpenoid wave over the body's joints."""
+        from .prescribed import build_gait
+
+        return build_gait(self.gait, self.amplitude_deg, self.period, self.wave_number, self.swimmer.n_joints)
 
     def joints(self, body_link_length: float, medium) -> JointModel:
         """The joint model, batched over ``G_values`` for the cable scheme."""
@@ -146,10 +163,11 @@ class CompliantRunConfig:
             return RigidJoints()
         if self.compliance == "spring":
             speed = float(np.max(np.abs(cmd.sample(256)[2]))) * body_link_length
+            nj = cmd.n_joints
             if isinstance(self.stiffness, tuple):
-                return LinearSpring(K=np.asarray(self.stiffness)[:, None, None] * np.eye(2))
+                return LinearSpring(K=np.asarray(self.stiffness)[:, None, None] * np.eye(nj), n_joints=nj)
             K = 2.0 * torque_scale(medium, body_link_length, speed) if self.stiffness is None else self.stiffness
-            return LinearSpring(K=K)
+            return LinearSpring(K=K, n_joints=nj)
         limit = None if self.joint_limit_deg is None else math.radians(self.joint_limit_deg)
         return CableJoints.for_command(cmd, np.asarray(self.G_values, float), medium, body_link_length,
                                        k_skin=self.k_skin, k_cable=self.k_cable, slack_ratio=self.slack_ratio,
@@ -176,9 +194,9 @@ class CompliantRunResult:
         Net rotation per kept cycle, rad.
     curl_prediction, total_curvature_prediction, velocity_prediction : array (B,)
         First-order predictions of the last cycle's forward displacement, BL.
-    field : ConnectionField
+    field : ConnectionField or None
         The connection field used for the height-function predictions (in the chosen frame: for
-        ``"optimal"`` it carries the frame offset).
+        ``"optimal"`` it carries the frame offset); None for a body of other than 2 joints.
     elapsed_s : float
         Wall time of :func:`run`, s (NaN for a result loaded from a file: files hold no timings).
     provenance : dict
@@ -208,7 +226,7 @@ class CompliantRunResult:
     curl_prediction: np.ndarray
     total_curvature_prediction: np.ndarray
     velocity_prediction: np.ndarray
-    field: ConnectionField
+    field: ConnectionField | None
     elapsed_s: float
     provenance: dict
     direction_aware_prediction: np.ndarray | None = None
@@ -228,7 +246,8 @@ class CompliantRunResult:
         base = "" if group is None else group.rstrip("/") + "/"
         to_dataset(self).to_netcdf(path, mode="w" if group is None else "a", group=group, engine="h5netcdf")
         self.trajectory.to_dataset().to_netcdf(path, mode="a", group=base + "trajectory", engine="h5netcdf")
-        self.field.to_dataset().to_netcdf(path, mode="a", group=base + "field", engine="h5netcdf")
+        if self.field is not None:
+            self.field.to_dataset().to_netcdf(path, mode="a", group=base + "field", engine="h5netcdf")
 
     @classmethod
     def from_netcdf(cls, path, group: str | None = None) -> "CompliantRunResult":
@@ -243,7 +262,8 @@ class CompliantRunResult:
                              f"{ds.attrs.get('swimkit_format')!r}, expected {FILE_FORMAT!r})")
         config = from_json(ds.attrs["config_json"])
         traj = Trajectory.from_dataset(_open(path, base + "trajectory"))
-        fld = ConnectionField.from_dataset(_open(path, base + "field"))
+        fld = (ConnectionField.from_dataset(_open(path, base + "field"))
+               if int(ds.attrs.get("n_joints", 2)) == 2 else None)
         return cls(config=config, G=ds["G"].values, trajectory=traj,
                    displacement_mean=ds["displacement_per_cycle_bl"].values,
                    displacement_std=ds["displacement_per_cycle_std_bl"].values,
@@ -333,6 +353,8 @@ def run(config: CompliantRunConfig, progress=None) -> CompliantRunResult:
     mean, std = traj.displacement_per_cycle(config.discard)
     rot = traj.rotation_per_cycle(config.discard)
     nb = traj.alpha.shape[0]
+    if body.n_joints != 2:
+        return _run_n_joints(config, body, medium, joints, traj, mean, std, rot, start)
     reach = float(np.max(np.abs(traj.alpha[:, traj.last_cycle()])))
     half = min(math.radians(175.0), reach + math.radians(8.0))
     grid = ShapeGrid(config.grid_points, half)
@@ -378,6 +400,21 @@ def run(config: CompliantRunConfig, progress=None) -> CompliantRunResult:
                               velocity_prediction=vel_p, field=fld, elapsed_s=time.perf_counter() - start,
                               provenance=record, direction_aware_prediction=dir_p, frame_predictions=tuple(by_frame))
 
+
+def _run_n_joints(config, body, medium, joints, traj, mean, std, rot, start) -> CompliantRunResult:
+    """:func:`run` for other than 2 joints: the simulated displacement and the line integral of the
+    simulated body velocity over the last cycle (no connection field: NaN area integrals)."""
+    k = config.steps_per_cycle
+    xi = traj.xi[:, traj.last_cycle()]
+    vel_p = np.sum(0.5 * (xi[:, 1:, 0] + xi[:, :-1, 0]), axis=1) * (config.period / k) / body.body_length
+    nb = traj.alpha.shape[0]
+    nan = np.full(nb, np.nan)
+    G = np.asarray(config.G_values, float) if config.compliance == "cable" else nan.copy()
+    record = provenance(config=config, body=body, medium=medium, joints=joints, frame=config.swimmer.frame)
+    return CompliantRunResult(config=config, G=G, trajectory=traj, displacement_mean=mean, displacement_std=std,
+                              rotation=rot, curl_prediction=nan, total_curvature_prediction=nan.copy(),
+                              velocity_prediction=vel_p, field=None, elapsed_s=time.perf_counter() - start,
+                              provenance=record)
 
 
 def load(path) -> CompliantRunResult:
@@ -449,6 +486,7 @@ def to_dataset(result: CompliantRunResult):
     ds = xr.Dataset(data, coords=coords)
     sw = result.config.swimmer
     ds.attrs.update({"swimkit_format": FILE_FORMAT, "medium": sw.medium, "frame": sw.frame, "head": int(sw.head),
+                     "n_joints": int(sw.n_joints),
                      "compliance": result.config.compliance, "body_length_m": float(result.trajectory.body_length),
                      "parameters_json": json.dumps(_plain_json(run_parameters(result))),
                      "provenance_json": json.dumps(result.provenance, default=str),
@@ -522,7 +560,8 @@ def run_parameters(result: CompliantRunResult) -> dict:
         joints = cfg.joints(body.link_length, medium)
     out = {
         **sw.parameters(),
-        "gait": "circle",
+        "gait": cfg.gait,
+        **({"wave_number": cfg.wave_number} if cfg.gait == "serpenoid" else {}),
         "amplitude_deg": cfg.amplitude_deg,
         "period_s": cfg.period,
         "cycles": cfg.cycles,
@@ -559,10 +598,11 @@ def single_record(result: CompliantRunResult, row: int = 0) -> dict:
         "emergent_amplitude_deg": r["emergent_amplitude_deg"],
         "displacement_per_cycle_bl": r["displacement_per_cycle_bl"],
         "displacement_per_cycle_std_bl": r["displacement_per_cycle_std_bl"],
-        "height_function_prediction_bl": r["height_function_prediction_bl"],
-        "total_curvature_prediction_bl": r["total_curvature_prediction_bl"],
+        "height_function_prediction_bl": _finite_or_none(r["height_function_prediction_bl"]),
+        "total_curvature_prediction_bl": _finite_or_none(r["total_curvature_prediction_bl"]),
         "velocity_line_integral_prediction_bl": r["velocity_line_integral_prediction_bl"],
-        "direction_aware_prediction_bl": r.get("direction_aware_prediction_bl"),
+        "direction_aware_prediction_bl": (None if r.get("direction_aware_prediction_bl") is None
+                                          else _finite_or_none(r["direction_aware_prediction_bl"])),
         **({"predictions_by_frame": result.frame_predictions[row]} if result.frame_predictions is not None else {}),
         "rotation_per_cycle_rad": r["rotation_per_cycle_rad"],
         "periodicity_error_deg": _finite_or_none(r["periodicity_error_deg"]),
@@ -589,6 +629,10 @@ def json_rows(result: CompliantRunResult) -> list[dict]:
     return out
 
 
+def _bl(x) -> str:
+    return " n/a (needs 2 joints)" if x is None else f"{x: .6f} BL"
+
+
 def format_summary(result: CompliantRunResult, row: int = 0) -> str:
     """A readable multi-line summary of one row for the terminal."""
     d = single_record(result, row)
@@ -602,17 +646,19 @@ def format_summary(result: CompliantRunResult, row: int = 0) -> str:
     per = d["periodicity_error_deg"]
     amp = d["emergent_amplitude_deg"]
     lines = [
-        f"commanded circle, amplitude {cfg.amplitude_deg:g} deg, period {cfg.period:g} s, through {joints}",
+        f"commanded {cfg.gait}, amplitude {cfg.amplitude_deg:g} deg, period {cfg.period:g} s"
+        + (f", wave number {cfg.wave_number:g}" if cfg.gait == "serpenoid" else "") + f", through {joints}",
         f"  in {cfg.swimmer.label()}",
         f"  displacement per cycle (RFT simulation) {d['displacement_per_cycle_bl']: .6f} BL"
         f"   (spread {d['displacement_per_cycle_std_bl']:.1e} over {cfg.cycles - cfg.discard} kept cycles)",
         f"  rotation per cycle                      {d['rotation_per_cycle_rad']: .2e} rad",
-        f"  height-function prediction (curl)       {d['height_function_prediction_bl']: .6f} BL",
-        f"  total-curvature prediction              {d['total_curvature_prediction_bl']: .6f} BL",
+        f"  height-function prediction (curl)       {_bl(d['height_function_prediction_bl'])}",
+        f"  total-curvature prediction              {_bl(d['total_curvature_prediction_bl'])}",
         f"  line integral of exact xi               {d['velocity_line_integral_prediction_bl']: .6f} BL",
         *([f"  direction-aware prediction (xi grid)    {d['direction_aware_prediction_bl']: .6f} BL"]
           if d["direction_aware_prediction_bl"] is not None else []),
-        f"  emergent amplitude                      {amp[0]:.1f}, {amp[1]:.1f} deg (commanded {cfg.amplitude_deg:g})",
+        f"  emergent amplitude                      {', '.join(f'{a:.1f}' for a in amp)} deg (commanded "
+        f"{cfg.amplitude_deg:g})",
         "  periodicity error (last two cycles)     " + ("n/a (one cycle)" if per is None else f"{per:.2e} deg"),
         f"  work into the medium per cycle          {d['work_per_cycle_j']:.4g} J (actuators {d['actuator_work_per_cycle_j']:.4g} J,"
         f" positive {d['positive_work_per_cycle_j']:.4g} J); peak elastic energy {d['peak_elastic_energy_j']:.3g} J",

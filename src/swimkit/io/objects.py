@@ -33,6 +33,7 @@ from ..gaits.base import ReversedGait
 from ..gaits.circle import CircleGait
 from ..gaits.fourier import FourierGait
 from ..gaits.sampled import SampledGait
+from ..gaits.serpenoid import SerpenoidGait
 from ..geometry.body import Body
 from ..joints.base import RigidJoints
 from ..joints.cable import CableJoints
@@ -68,7 +69,7 @@ def registered() -> dict[str, type]:
 
 
 for _cls in (Body, ViscousMedium, GranularMedium, RigidJoints, LinearSpring, CableJoints, CircleGait, FourierGait,
-             SampledGait, ReversedGait, WorldForce, Tether):
+             SampledGait, SerpenoidGait, ReversedGait, WorldForce, Tether):
     register(_cls)
 
 
