@@ -4,10 +4,11 @@ Every option that sets up a run is defined once here, with one name, one range a
 and added to each command that does that run:
 
 - **medium and body** (:func:`add_medium_body`): ``--medium --drag-ratio --drag-coefficient
-  --head/--no-head --frame --link-length --elements``;
+  --head/--no-head --frame --links --link-length --elements``;
 - **compliance** (:func:`add_compliance`): ``--compliance --stiffness --G --k-skin --k-cable
   --slack-ratio --joint-limit --no-joint-limit``;
-- **gait** (:func:`add_gait`): ``--gait --amplitude --period``;
+- **gait** (:func:`add_gait`): ``--gait --amplitude --period`` (and ``--wave-number`` where the
+  serpenoid family is offered);
 - **run** (:func:`add_run`): ``--cycles --discard --steps-per-cycle --mass --prediction-grid``;
 - **output** (:func:`add_output`): ``--out --force --json --quiet``.
 
@@ -28,11 +29,17 @@ from . import types
 #: gait: granular medium, T head, 3 x 0.10 m links, circle A = 60 deg, T = 10 s, 7 cycles with
 #: 2 discarded, cable stops at 75 deg).
 DEFAULTS = {
-    "medium": "granular", "frame": "average", "link_length": 0.10, "elements": 12,
+    "medium": "granular", "frame": "average", "links": 3, "link_length": 0.10, "elements": 12,
     "gait": "circle", "amplitude": 60.0, "period": 10.0,
     "G": 0.5, "slack_ratio": 1.5, "joint_limit": 75.0,
-    "cycles": 7, "discard": 2, "steps_per_cycle": 200, "prediction_grid": 41,
+    "cycles": 7, "discard": 2, "steps_per_cycle": 200, "prediction_grid": 41, "wave_number": 0.5,
 }
+
+#: Gait families of ``--gait`` (:func:`add_gait`'s ``families``): the circle (3 links) and the
+#: serpenoid travelling wave (any number of links).
+GAIT_FAMILIES = ("circle", "serpenoid")
+#: Commands that take ``--links`` other than 3 (the others need 2 joints: a 2-D shape plane).
+LINKS_COMMANDS = ("simulate",)
 
 AMPLITUDE = types.number_in(0.0, 90.0, "deg")
 PERIOD = types.number_in(0.0, 1e6, "s")
@@ -44,6 +51,8 @@ NONNEG_STIFFNESS = types.number_in(0.0, None, "N m/rad", low_open=False)
 G_VALUE = types.number_in(0.0, None, "dimensionless", low_open=False)
 JOINT_LIMIT = types.number_in(0.0, 179.0, "deg")
 ELEMENTS = types.integer_in(1, 10000)
+LINKS = types.integer_in(2, 12)
+WAVE_NUMBER = types.number_in(-100.0, 100.0, "wavelengths over the joints", low_open=False)
 MASS = types.number_in(0.0, 1e6, "kg")
 CYCLES = types.integer_in(1, 1000)
 DISCARD = types.integer_in(0, 999)
@@ -74,8 +83,11 @@ def add_medium_body(p: argparse.ArgumentParser) -> None:
                    help="body frame: 'average' (the paper's weighted average of link positions and angles), "
                         "'middle' (middle link) or 'optimal' (minimum-perturbation coordinates on the shape grid, "
                         "an offset from the average frame; docs/geometric_mechanics.md) (default: average)")
+    g.add_argument("--links", type=LINKS, default=None, metavar="N",
+                   help=f"number of links, a count {_r(LINKS)} (default {DEFAULTS['links']}, the paper's robot: 2 "
+                        "joints); other than 3 only in simulate, with --gait serpenoid")
     g.add_argument("--link-length", type=LINK_LENGTH, default=None, metavar="M",
-                   help=f"length of each of the 3 links, {_r(LINK_LENGTH)} (default 0.10; body length BL = 3 x this)")
+                   help=f"length of each link, {_r(LINK_LENGTH)} (default 0.10; body length BL = --links x this)")
     g.add_argument("--elements", type=ELEMENTS, default=None, metavar="N",
                    help=f"RFT elements per link, a count {_r(ELEMENTS)} (default 12)")
 
@@ -118,14 +130,22 @@ def add_compliance(p: argparse.ArgumentParser, choices=("rigid", "spring", "cabl
                         "stays inside --joint-limit)")
 
 
-def add_gait(p: argparse.ArgumentParser, amplitude_help: str = "") -> None:
-    """The commanded gait."""
+def add_gait(p: argparse.ArgumentParser, amplitude_help: str = "", families: tuple = ("circle",)) -> None:
+    """The commanded gait (``families``: the ``--gait`` choices among :data:`GAIT_FAMILIES`;
+    with ``"serpenoid"`` also ``--wave-number``)."""
     g = p.add_argument_group("gait")
-    g.add_argument("--gait", choices=("circle",), default=None,
-                   help="commanded gait family; circle: psi1 = A cos(2 pi t/T), psi2 = A sin(2 pi t/T) "
-                        "(default: circle)")
+    g.add_argument("--gait", choices=families, default=None,
+                   help="commanded gait family; circle: psi1 = A cos(2 pi t/T), psi2 = A sin(2 pi t/T) (3 links)"
+                        + ("; serpenoid: psi_i = A sin(2 pi t/T - 2 pi K (i-1)/N_j), joint 1 nearest the head, a "
+                           "wave from head to tail for K > 0 (any --links)" if "serpenoid" in families else "")
+                        + " (default: circle)")
+    if "serpenoid" in families:
+        g.add_argument("--wave-number", type=WAVE_NUMBER, default=None, metavar="K",
+                       help=f"serpenoid only: wave number K, wavelengths over the N_j joints, {_r(WAVE_NUMBER)} "
+                            f"(default {DEFAULTS['wave_number']:g}: with 3 links the circle, up to phase)")
     g.add_argument("--amplitude", type=AMPLITUDE, default=None, metavar="DEG",
-                   help=f"circle amplitude A, {_r(AMPLITUDE)} (default {DEFAULTS['amplitude']:g}, the paper's)"
+                   help=f"circle (or serpenoid) amplitude A, {_r(AMPLITUDE)} (default {DEFAULTS['amplitude']:g}, "
+                        "the paper's)"
                         + amplitude_help)
     g.add_argument("--period", type=PERIOD, default=None, metavar="S",
                    help=f"gait period T, {_r(PERIOD)} (default {DEFAULTS['period']:g}, the paper's 0.1 Hz)")
@@ -214,6 +234,28 @@ def medium_rules() -> list[Rule]:
                  "to --medium viscous")]
 
 
+def gait_rules() -> list[Rule]:
+    """``--wave-number`` for the serpenoid gait."""
+    return [Rule(("--wave-number",), lambda a: value(a, "gait") == "serpenoid", "to --gait serpenoid")]
+
+
+def links(args) -> int:
+    """``--links`` (default 3); an :class:`InputError` naming the option for a command that needs 2
+    joints, or for the circle gait with other than 3 links."""
+    n = value(args, "links")
+    if n == 3:
+        return n
+    command = getattr(args, "command", None)
+    if command not in LINKS_COMMANDS:
+        raise InputError(f"--links {n}: {command or 'this command'} needs 3 links (2 joints); other link counts "
+                         f"only in {', '.join(LINKS_COMMANDS)}")
+    if value(args, "gait") != "serpenoid":
+        raise InputError(f"--links {n} needs --gait serpenoid (the circle is a gait of 2 joints)")
+    if value(args, "frame") == "optimal":
+        raise InputError(f"--frame optimal needs 3 links (a 2-D shape grid); got --links {n}")
+    return n
+
+
 def compliance_rules(default: str, limit_any: bool = False) -> list[Rule]:
     """``--stiffness`` for springs, the cable options for the cable scheme (``limit_any``:
     ``--joint-limit`` applies to every joint model, as the optimum's box)."""
@@ -231,7 +273,7 @@ def swimmer(args):
     return SwimmerConfig(medium=value(args, "medium"), drag_ratio=args.drag_ratio,
                          drag_coefficient=args.drag_coefficient, head=args.head, frame=value(args, "frame"),
                          link_length=value(args, "link_length"), elements_per_link=value(args, "elements"),
-                         granular=getattr(args, "granular_overrides", ()))
+                         granular=getattr(args, "granular_overrides", ()), n_links=links(args))
 
 
 # ---- presets (fitted models from calibrate and drag) -------------------------------------------

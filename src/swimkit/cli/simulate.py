@@ -52,7 +52,7 @@ def add_trial_out_options(p: argparse.ArgumentParser, with_seed: bool = True) ->
 def add_arguments(p: argparse.ArgumentParser) -> None:
     opt.add_medium_body(p)
     opt.add_compliance(p, default=DEFAULT_COMPLIANCE)
-    opt.add_gait(p)
+    opt.add_gait(p, families=opt.GAIT_FAMILIES)
     opt.add_run(p)
     g = p.add_argument_group("rigid joints")
     g.add_argument("--area-method", choices=("auto", "pointwise", "grid"), default=None,
@@ -70,14 +70,16 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 def rules() -> list:
     compliant = lambda a: opt.compliance(a, DEFAULT_COMPLIANCE) != "rigid"  # noqa: E731
-    return (opt.medium_rules() + opt.compliance_rules(DEFAULT_COMPLIANCE)
+    return (opt.medium_rules() + opt.gait_rules() + opt.compliance_rules(DEFAULT_COMPLIANCE)
             + [opt.Rule(("--discard", "--steps-per-cycle", "--prediction-grid"), compliant,
                         "to compliant joints (--compliance spring or cable)"),
                opt.Rule(("--area-method",), lambda a: not compliant(a), "to --compliance rigid (compliant runs "
                         "integrate the emergent loop over a connection field; see --prediction-grid)"),
                opt.Rule(("--commands-out",), lambda a: opt.compliance(a, DEFAULT_COMPLIANCE) == "cable",
                         "to --compliance cable"),
-               opt.Rule(TRIAL_OPTIONS, lambda a: a.trial_out is not None, "with --trial-out")])
+               opt.Rule(TRIAL_OPTIONS, lambda a: a.trial_out is not None, "with --trial-out"),
+               opt.Rule(("--trial-out",), lambda a: opt.value(a, "links") == 3,
+                        "to --links 3 (a synthetic trial marks the 3-link robot)")])
 
 
 def trial_target(args, outputs: Outputs):
@@ -118,7 +120,8 @@ def compliant_config(args, compliance: str, G_values: tuple = (), stiffness=None
         slack_ratio=opt.value(args, "slack_ratio"), amplitude_deg=opt.value(args, "amplitude"),
         period=opt.value(args, "period"), cycles=cycles, discard=discard,
         steps_per_cycle=opt.value(args, "steps_per_cycle"), grid_points=opt.value(args, "prediction_grid"),
-        joint_limit_deg=opt.joint_limit_deg(args), mass_kg=args.mass)
+        joint_limit_deg=opt.joint_limit_deg(args), mass_kg=args.mass, gait=opt.value(args, "gait"),
+        wave_number=opt.value(args, "wave_number"))
 
 
 #: Rough cost of one compliant time step per RFT element of one batch row on the reference machine,
@@ -171,7 +174,8 @@ def compute(args, progress):
         config = prescribed.PrescribedConfig(
             swimmer=opt.swimmer(args), gait=opt.value(args, "gait"), amplitude_deg=opt.value(args, "amplitude"),
             period_s=opt.value(args, "period"), cycles=opt.value(args, "cycles", 1),
-            area_method=opt.value(args, "area_method", "auto"), mass_kg=args.mass)
+            area_method=opt.value(args, "area_method", "auto"), mass_kg=args.mass,
+            wave_number=opt.value(args, "wave_number"))
         result = prescribed.run(config)
         record, summary = result.to_dict(), prescribed.format_summary(result)
     else:
@@ -196,11 +200,10 @@ def record(args, progress=None) -> dict:
 def _rigid_trajectory(args, config):
     """The prescribed shape integrated in time (the motion a --trial-out file records)."""
     from ..dynamics import simulate
-    from ..gaits import CircleGait
     from ..joints import RigidJoints
 
     body, medium = config.swimmer.build()
-    return simulate(body, medium, RigidJoints(), CircleGait(math.radians(config.amplitude_deg), config.period_s),
+    return simulate(body, medium, RigidJoints(), config.build_gait(),
                     cycles=opt.value(args, "cycles", 7), steps_per_cycle=opt.value(args, "steps_per_cycle"))
 
 
