@@ -52,7 +52,7 @@ G_VALUE = types.number_in(0.0, None, "dimensionless", low_open=False)
 JOINT_LIMIT = types.number_in(0.0, 179.0, "deg")
 ELEMENTS = types.integer_in(1, 10000)
 LINKS = types.integer_in(2, 12)
-WAVE_NUMBER = types.number_in(-100.0, 100.0, "wavelengths over the joints", low_open=False)
+WAVE_NUMBER = types.number_in(-100.0, 100.0, "dimensionless", low_open=False)
 MASS = types.number_in(0.0, 1e6, "kg")
 CYCLES = types.integer_in(1, 1000)
 DISCARD = types.integer_in(0, 999)
@@ -135,13 +135,12 @@ def add_gait(p: argparse.ArgumentParser, amplitude_help: str = "", families: tup
     with ``"serpenoid"`` also ``--wave-number``)."""
     g = p.add_argument_group("gait")
     g.add_argument("--gait", choices=families, default=None,
-                   help="commanded gait family; circle: psi1 = A cos(2 pi t/T), psi2 = A sin(2 pi t/T) (3 links)"
-                        + ("; serpenoid: psi_i = A sin(2 pi t/T - 2 pi K (i-1)/N_j), joint 1 nearest the head, a "
-                           "wave from head to tail for K > 0 (any --links)" if "serpenoid" in families else "")
-                        + " (default: circle)")
+                   help="commanded gait family; circle: psi1 = A cos(2 pi t/T), psi2 = A sin(2 pi t/T) (3 links); "
+                        "serpenoid (simulate only): psi_i = A sin(2 pi t/T - 2 pi K (i-1)/N_j), joint 1 nearest the "
+                        "head, a wave from head to tail for K > 0 (any --links) (default: circle)")
     if "serpenoid" in families:
         g.add_argument("--wave-number", type=WAVE_NUMBER, default=None, metavar="K",
-                       help=f"serpenoid only: wave number K, wavelengths over the N_j joints, {_r(WAVE_NUMBER)} "
+                       help=f"serpenoid only: wave number K (wavelengths over the N_j joints), {_r(WAVE_NUMBER)} "
                             f"(default {DEFAULTS['wave_number']:g}: with 3 links the circle, up to phase)")
     g.add_argument("--amplitude", type=AMPLITUDE, default=None, metavar="DEG",
                    help=f"circle (or serpenoid) amplitude A, {_r(AMPLITUDE)} (default {DEFAULTS['amplitude']:g}, "
