@@ -137,7 +137,7 @@ def test_simulate_gait_file_and_its_refusals(tmp_path, capsys):
     # counter-clockwise square about the origin: forward, as the counter-clockwise circle
     assert rec["displacement_per_cycle_bl"] > 0
     assert rec["line_integral_prediction_bl"] == pytest.approx(rec["velocity_line_integral_prediction_bl"], rel=1e-3)
-    assert_one_line_error(capsys, _exit_code(["simulate", "--gait", "loop.txt"]), "must be circle or a CSV gait file")
+    assert_one_line_error(capsys, _exit_code(["simulate", "--gait", "loop.txt"]), "a CSV gait file (a path ending in .csv)")
     assert_one_line_error(capsys, main(["simulate", "--gait", str(path), "--compliance", "cable"]),
                           "--gait applies only as circle to compliant joints")
     assert_one_line_error(capsys, main(["simulate", "--gait", str(path), "--amplitude", "30"]),

@@ -32,7 +32,7 @@ import numpy as np
 
 from ..analysis.energetics import CycleEnergetics, gait_energetics
 from ..errors import InputError
-from ..gaits import CircleGait, SampledGait
+from ..gaits import CircleGait, SampledGait, SerpenoidGait
 from ..gaits.base import Gait
 from ..geometry import se2
 from ..geometry.body import Body
@@ -49,7 +49,7 @@ from ..validation import check_int, check_range
 from . import predictions
 from .swimmer import SwimmerConfig
 
-GAITS = ("circle", "sampled")
+GAITS = ("circle", "serpenoid", "sampled")
 AREA_METHODS = ("auto", "pointwise", "grid")
 
 #: Time steps of the exact integration and samples of the line/area integrals per cycle.
@@ -86,11 +86,13 @@ class PrescribedConfig:
     Parameters
     ----------
     swimmer : SwimmerConfig
-    gait : {"circle", "sampled"}
-        Gait family (the paper's circle: ``alpha1 = A cos(2 pi t/T)``, ``alpha2 = A sin(2 pi t/T)``),
-        or ``"sampled"``: the loop ``sampled_gait`` (e.g. a CSV gait file, :func:`swimkit.gaits.read_gait_csv`).
+    gait : {"circle", "serpenoid", "sampled"}
+        Gait family: the paper's circle ``alpha1 = A cos(2 pi t/T)``, ``alpha2 = A sin(2 pi t/T)``
+        (3 links only), the serpenoid travelling wave ``alpha_i = A sin(2 pi t/T - 2 pi K (i-1)/N_j)``
+        (:class:`~swimkit.gaits.SerpenoidGait`, any number of links), or ``"sampled"``: the loop
+        ``sampled_gait`` (e.g. a CSV gait file, :func:`swimkit.gaits.read_gait_csv`; 3 links).
     amplitude_deg : float
-        Circle radius in shape space, degrees (paper: 60).
+        Circle radius in shape space, or the serpenoid amplitude A, degrees (paper: 60).
     period_s : float
         Gait period, s (paper: 10).
     cycles : int
@@ -105,6 +107,12 @@ class PrescribedConfig:
         The loop of ``gait="sampled"`` (its period replaces ``period_s``).
     gait_source : str or None
         Where the sampled loop came from (a file name, for the record).
+    wave_number : float
+        Serpenoid only: K, wavelengths over the joints (default 1/2: with 2 joints, the circle).
+
+    With more than 3 links (more than 2 joints) the area integrals and the predictions of other
+    frames need a 2-D shape plane and are not computed (reported as None); the exact displacement,
+    the line integrals of the connection and of the exact body velocity are dimension-free.
     """
 
     swimmer: SwimmerConfig = field(default_factory=SwimmerConfig)
@@ -118,6 +126,7 @@ class PrescribedConfig:
     mass_kg: float | None = None
     sampled_gait: SampledGait | None = None
     gait_source: str | None = None
+    wave_number: float = 0.5
 
     def __post_init__(self) -> None:
         if self.mass_kg is not None:
@@ -130,6 +139,10 @@ class PrescribedConfig:
             if self.sampled_gait.n_joints != 2:
                 raise InputError(f"the gait needs 2 joint angles per sample, got {self.sampled_gait.n_joints}", "gait")
             object.__setattr__(self, "period_s", float(self.sampled_gait.period))
+        if self.gait == "circle" and self.swimmer.n_links != 3:
+            raise InputError(f"the circle gait needs 3 links (2 joints); got n_links = {self.swimmer.n_links} "
+                             "(use the serpenoid gait)", ("gait", "n_links"))
+        check_range("wave_number", self.wave_number, -100.0, 100.0, "dimensionless")
         check_range("amplitude", self.amplitude_deg, 0.0, 120.0, "deg", low_open=True)
         check_range("period", self.period_s, 0.0, 1e6, "s", low_open=True)
         check_int("cycles", self.cycles, 1, 10**6)
@@ -147,7 +160,16 @@ class PrescribedConfig:
     def build_gait(self) -> Gait:
         if self.sampled_gait is not None:
             return self.sampled_gait
-        return CircleGait(amplitude=math.radians(self.amplitude_deg), period=self.period_s)
+        return build_gait(self.gait, self.amplitude_deg, self.period_s, self.wave_number, self.swimmer.n_joints)
+
+
+def build_gait(name: str, amplitude_deg: float, period_s: float, wave_number: float, n_joints: int) -> Gait:
+    """The gait of a family name: ``"circle"`` (2 joints) or ``"serpenoid"`` (any number)."""
+    if name == "serpenoid":
+        return SerpenoidGait(math.radians(amplitude_deg), period_s, wave_number, n_joints)
+    if n_joints != 2:
+        raise InputError(f"the circle gait needs 2 joints (3 links); got {n_joints} joints", "gait")
+    return CircleGait(amplitude=math.radians(amplitude_deg), period=period_s)
 
 
 @dataclass(frozen=True)
@@ -171,6 +193,10 @@ class PrescribedResult:
         sw = cfg.swimmer
         body, medium = sw.build()
         out = dict(self.displacement.summary())
+        if body.n_joints != 2:  # area integrals need a 2-D shape plane
+            out["height_function_prediction_bl"] = None
+            out["total_curvature_prediction_bl"] = None
+            out["direction_aware_prediction_bl"] = None
         out.update({
             "exact_displacement_per_cycle_bl": [float(self.displacement.exact[0] / bl),
                                                 float(self.displacement.exact[1] / bl)],
@@ -192,6 +218,8 @@ class PrescribedResult:
                 "gait": cfg.gait,
                 **({"gait_file": cfg.gait_source, "gait_samples": int(cfg.sampled_gait.values.shape[0])}
                    if cfg.sampled_gait is not None else {}),
+                **({"wave_number": cfg.wave_number, "gait_parameters": self.config.build_gait().describe()}
+                   if cfg.gait == "serpenoid" else {}),
                 "amplitude_deg": cfg.amplitude_deg if cfg.sampled_gait is None else None,
                 "period_s": cfg.period_s,
                 "cycles": cfg.cycles,
@@ -260,6 +288,8 @@ def run(config: PrescribedConfig, field: ConnectionField | None = None) -> Presc
     body, medium = config.swimmer.build()
     gait = config.build_gait()
     t0 = time.perf_counter()
+    if body.n_joints != 2:
+        return _run_n_joints(config, body, medium, gait, t0)
     method = config.resolved_area_method
     n_steps, n_t, n_line = sample_counts(gait)
     grid = gait_grid(gait, config.grid_points, config.grid_margin_deg)
@@ -296,6 +326,27 @@ def run(config: PrescribedConfig, field: ConnectionField | None = None) -> Presc
                             frame_predictions=by_frame, frame_grid=grid)
 
 
+def _run_n_joints(config: PrescribedConfig, body: Body, medium: Medium, gait: Gait, t0: float) -> PrescribedResult:
+    """:func:`run` for a chain of other than 2 joints: exact motion and the two line integrals
+    (area integrals and the other frames' predictions need a 2-D shape plane: NaN inside, None
+    in :meth:`PrescribedResult.to_dict`)."""
+    poses, vel_int = exact_motion(body, medium, gait, N_STEPS)
+    line = line_integral(connection_function(body, medium), gait, N_T)
+    none = np.full(3, np.nan)
+    disp = CycleDisplacement(exact=poses[-1], velocity_integral=vel_int, line_integral=line, curl_integral=none,
+                             total_curvature_integral=none, body_length=body.body_length, frame=body.frame)
+    energetics = gait_energetics(body, medium, gait, n_steps=N_STEPS, mass=config.mass_kg)
+    label = f"none ({body.n_joints} joints: area integrals need a 2-D shape plane)"
+    prov = provenance(body=body, medium=medium, gait=gait, frame=config.swimmer.frame, area_integral_method=label)
+    return PrescribedResult(config=config, displacement=disp, total_pose=repeat_pose(disp.exact, config.cycles),
+                            area_integral_method=label, elapsed_s=time.perf_counter() - t0, provenance=prov,
+                            energetics=energetics)
+
+
+def _bl(x) -> str:
+    return " n/a (needs 2 joints)" if x is None else f"{x: .6f} BL"
+
+
 def format_summary(result: PrescribedResult) -> str:
     """A readable multi-line summary for the terminal."""
     d = result.to_dict()
@@ -303,16 +354,17 @@ def format_summary(result: PrescribedResult) -> str:
     lines = [
         (f"{cfg.gait} gait, amplitude {cfg.amplitude_deg:g} deg" if cfg.sampled_gait is None else
          f"sampled gait {cfg.gait_source or ''} ({cfg.sampled_gait.values.shape[0]} samples)")
-        + f", period {cfg.period_s:g} s in "
+        + f", period {cfg.period_s:g} s"
+        + (f", wave number {cfg.wave_number:g}" if cfg.gait == "serpenoid" else "") + " in "
         f"{cfg.swimmer.label()}",
         f"  displacement per cycle (exact SE(2))   {d['displacement_per_cycle_bl']: .6f} BL"
         f"   (lateral {d['lateral_displacement_per_cycle_bl']: .2e} BL)",
         f"  rotation per cycle                     {d['rotation_per_cycle_rad']: .2e} rad",
-        f"  height-function prediction (curl)      {d['height_function_prediction_bl']: .6f} BL",
-        f"  total-curvature prediction             {d['total_curvature_prediction_bl']: .6f} BL",
+        f"  height-function prediction (curl)      {_bl(d['height_function_prediction_bl'])}",
+        f"  total-curvature prediction             {_bl(d['total_curvature_prediction_bl'])}",
         f"  line integral of A                     {d['line_integral_prediction_bl']: .6f} BL",
         f"  line integral of exact xi              {d['velocity_line_integral_prediction_bl']: .6f} BL",
-        f"  direction-aware prediction (xi grid)   {d['direction_aware_prediction_bl']: .6f} BL",
+        f"  direction-aware prediction (xi grid)   {_bl(d.get('direction_aware_prediction_bl'))}",
         f"  over {cfg.cycles} cycle(s): {d['total_displacement_bl']:.6f} BL forward, "
         f"{d['total_lateral_displacement_bl']:.2e} BL lateral, {d['total_rotation_rad']:.2e} rad",
         f"  work into the medium per cycle         {d['work_per_cycle_j']:.4g} J (positive actuator work "
