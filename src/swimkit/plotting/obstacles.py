@@ -99,16 +99,21 @@ def save_obstacle_snapshots(result, path, snapshots: int = 9):
 
     cfg = result.config
     n = len(result.runs)
-    fig = new_figure(figsize=(4.6 * n, 2.9))
+    fig = new_figure(figsize=(4.6 * n, 3.3), layout="constrained")
     axs = fig.subplots(1, n, squeeze=False)[0]
     for ax, G, res in zip(axs, cfg.snapshot_G, result.runs):
         r = res.runs[0]
         plot_obstacle_run(res.trajectory, res.layout, snapshots=snapshots, ax=ax,
                           title=f"G = {G:g}: {r.outcome}, {r.forward_progress_bl:.2f} BL in {res.config.cycles} cycles")
+    # one box for every panel: the union of their limits (equal aspect, so equal boxes)
+    xl = [min(ax.get_xlim()[0] for ax in axs), max(ax.get_xlim()[1] for ax in axs)]
+    yl = [min(ax.get_ylim()[0] for ax in axs), max(ax.get_ylim()[1] for ax in axs)]
+    for ax in axs:
+        ax.set_xlim(*xl)
+        ax.set_ylim(*yl)
     _suptitle(fig, cfg.swimmer, f"Fig. obstacles: optimised command among rigid pillars (cable scheme, stops "
                                 f"{cfg.obstacle.joint_limit_deg:g} deg, tau_max {cfg.obstacle.torque_limit:g} N m); "
                                 f"world frame = start frame")
-    fig.tight_layout()
     return save(fig, path)
 
 
