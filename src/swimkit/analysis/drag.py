@@ -26,6 +26,7 @@ import numpy as np
 
 from ..errors import ConvergenceError, InputError
 from ..geometry.body import Body
+from ..io.csvrows import read_rows
 from ..media.granular import GranularMedium
 from ..mechanics.forces import generalised_force
 
@@ -107,11 +108,7 @@ def read_drag_csv(path) -> DragData:
     """Read drag data: columns ``alpha1_deg, alpha2_deg, direction_deg, speed_m_s, drag_x_N,
     drag_y_N`` and optionally ``torque_Nm`` (``#`` lines are comments)."""
     src = str(path)
-    try:
-        with open(path, newline="", encoding="utf-8-sig") as fh:
-            rows = [r for r in csv.reader(fh) if r and not r[0].lstrip().startswith("#")]
-    except OSError as exc:
-        raise InputError(f"{src}: cannot read ({exc.strerror})") from None
+    rows = read_rows(path)
     if len(rows) < 2:
         raise InputError(f"{src}: needs a header row and data rows")
     head = [c.strip() for c in rows[0]]

@@ -15,17 +15,14 @@ from typing import Sequence
 import numpy as np
 
 from ..errors import InputError
+from .csvrows import read_rows
 from .markers import DEFAULT_MARKERS, MarkerTrial, select_markers
 
 
 def read_csv(path, markers: Sequence[str] = DEFAULT_MARKERS) -> MarkerTrial:
     """Read a plain marker CSV (see the module docstring)."""
     source = str(path)
-    try:
-        with open(path, newline="", encoding="utf-8-sig") as fh:
-            rows = [r for r in csv.reader(fh) if r and not r[0].lstrip().startswith("#")]
-    except OSError as exc:
-        raise InputError(f"{source}: cannot read ({exc.strerror})") from None
+    rows = read_rows(path)
     if len(rows) < 3:
         raise InputError(f"{source}: needs a header row and at least 2 samples")
     head = [c.strip().lower() for c in rows[0]]

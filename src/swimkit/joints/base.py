@@ -105,18 +105,23 @@ def compiled_torque(spec, batch_size: int | None, alpha: np.ndarray, psi: np.nda
     alpha, psi = np.broadcast_arrays(np.asarray(alpha, float), np.asarray(psi, float))
     nj = alpha.shape[-1]
     lead = alpha.shape[:-1]
-    if batch_size is None:
-        rows = np.zeros(lead, dtype=np.int64)
-    else:
-        if len(lead) == 0 or lead[0] != batch_size:
-            raise ValueError(f"a model batched over {batch_size} rows needs states with that leading axis, got {lead}")
-        rows = np.broadcast_to(np.arange(batch_size).reshape((batch_size,) + (1,) * (len(lead) - 1)), lead)
+    rows = _batch_rows(batch_size, lead)
     flat_a = kernel_array(alpha.reshape(-1, nj))
     flat_p = kernel_array(psi.reshape(-1, nj))
     tau = np.empty(flat_a.shape)
     kmat = np.empty(flat_a.shape + (nj,))
     joint_law_batch(spec, kernel_array(np.reshape(rows, -1), np.int64), flat_a, flat_p, tau, kmat)
     return tau.reshape(lead + (nj,)), kmat.reshape(lead + (nj, nj))
+
+
+def _batch_rows(batch_size: int | None, lead: tuple) -> np.ndarray:
+    """The batch row of every state of leading shape ``lead`` (row 0 for an unbatched model; for a
+    batched one the leading axis is the batch)."""
+    if batch_size is None:
+        return np.zeros(lead, dtype=np.int64)
+    if len(lead) == 0 or lead[0] != batch_size:
+        raise ValueError(f"a model batched over {batch_size} rows needs states with that leading axis, got {lead}")
+    return np.broadcast_to(np.arange(batch_size).reshape((batch_size,) + (1,) * (len(lead) - 1)), lead)
 
 
 def compiled_energy(spec, batch_size: int | None, alpha: np.ndarray, psi: np.ndarray, n_actuators: int
@@ -129,12 +134,7 @@ def compiled_energy(spec, batch_size: int | None, alpha: np.ndarray, psi: np.nda
     alpha, psi = np.broadcast_arrays(np.asarray(alpha, float), np.asarray(psi, float))
     nj = alpha.shape[-1]
     lead = alpha.shape[:-1]
-    if batch_size is None:
-        rows = np.zeros(lead, dtype=np.int64)
-    else:
-        if len(lead) == 0 or lead[0] != batch_size:
-            raise ValueError(f"a model batched over {batch_size} rows needs states with that leading axis, got {lead}")
-        rows = np.broadcast_to(np.arange(batch_size).reshape((batch_size,) + (1,) * (len(lead) - 1)), lead)
+    rows = _batch_rows(batch_size, lead)
     flat_a = kernel_array(alpha.reshape(-1, nj))
     act = np.empty((flat_a.shape[0], n_actuators))
     energy = np.empty(flat_a.shape[0])

@@ -211,24 +211,32 @@ MAX_CAP_SUBSTEPS = 64
 
 
 @njit(cache=True)
-def max_travel(seg, x, n_links, L, h):
-    """The largest distance (m) a point of the links' axes moves in time ``h`` at velocity ``x``
-    (the segments' ends, where the speed along a straight segment is largest)."""
+def link_speed(seg, x, sg, L):
+    """The largest speed (m/s) of a point of link ``sg``'s axis at velocity ``x`` (at one of the
+    segment's ends, where the speed along a straight segment is largest)."""
     npar = seg.shape[2]
+    a = 0.0
+    b0 = 0.0
+    b1 = 0.0
+    for p in range(npar):
+        a += seg[0, sg, p] * x[p]
+        b0 += seg[1, sg, p] * x[p]
+        b1 += seg[2, sg, p] * x[p]
+    v = 0.0
+    for u in (0.0, L):
+        b = b0 + u * b1
+        w = math.sqrt(a * a + b * b)
+        if w > v:
+            v = w
+    return v
+
+
+@njit(cache=True)
+def max_travel(seg, x, n_links, L, h):
+    """The largest distance (m) a point of the links' axes moves in time ``h`` at velocity ``x``."""
     best = 0.0
     for sg in range(n_links):
-        a = 0.0
-        b0 = 0.0
-        b1 = 0.0
-        for p in range(npar):
-            a += seg[0, sg, p] * x[p]
-            b0 += seg[1, sg, p] * x[p]
-            b1 += seg[2, sg, p] * x[p]
-        for u in (0.0, L):
-            b = b0 + u * b1
-            v = math.sqrt(a * a + b * b)
-            if v > best:
-                best = v
+        best = max(best, link_speed(seg, x, sg, L))
     return best * h
 
 
@@ -238,26 +246,12 @@ def near_travel(kinds, params, g, seg, frame, x, n_links, L, rr, h):
     velocity ``x``, over the links whose capsule lies within ``NEAR_PILLAR`` plus that distance
     of a pillar (0 if none; the links far from every pillar do not set the substeps), and the
     pillars' step cap (0 without pillars)."""
-    npar = seg.shape[2]
     c = math.cos(g[2])
     s = math.sin(g[2])
     best = 0.0
     cap = 0.0
     for sg in range(n_links):
-        a = 0.0
-        b0 = 0.0
-        b1 = 0.0
-        for p in range(npar):
-            a += seg[0, sg, p] * x[p]
-            b0 += seg[1, sg, p] * x[p]
-            b1 += seg[2, sg, p] * x[p]
-        v = 0.0
-        for u in (0.0, L):
-            b = b0 + u * b1
-            w = math.sqrt(a * a + b * b)
-            if w > v:
-                v = w
-        travel = v * h
+        travel = link_speed(seg, x, sg, L) * h
         if travel <= best:
             continue
         for k in range(kinds.shape[0]):
