@@ -11,6 +11,11 @@ from ..errors import InputError
 from ..kernels.bundles import Settings
 
 
+#: Creep-speed multipliers of the continuation: 1e4 down to 1 in 24 steps of 10^(1/6) = 1.47
+#: (docs/model.md section 5, "The rescue sequence").
+CONTINUATION = tuple(10.0 ** (4 - k / 6) for k in range(25))
+
+
 @dataclass(frozen=True)
 class SolverSettings:
     """Tolerances, line search, continuation and substeps of the balance solves.
@@ -49,7 +54,7 @@ class SolverSettings:
     max_iter: int = 60
     armijo: float = 1e-4
     backtrack: tuple[float, ...] = (0.5, 0.2, 0.05, 0.01, 0.001)
-    continuation: tuple[float, ...] = (1e4, 1e3, 1e2, 1e1, 1.0)
+    continuation: tuple[float, ...] = CONTINUATION
     substeps: tuple[int, ...] = (4, 16, 64)
     guide_drag_ratio: float = 3.0
     threads: int = 0
