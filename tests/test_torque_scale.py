@@ -21,7 +21,20 @@ def test_granular_torque_scale_is_C_S_plus_C_F_times_L_squared():
     assert torque_scale(m, L, 0.066) == pytest.approx((m.C_S + m.C_F) * L**2, rel=1e-12)
     assert torque_scale(m, L, 0.066) == pytest.approx(1.3, rel=1e-12)  # C_S = 100, C_F = 30 N/m: not C_S L^2 = 1
     j = CableJoints.for_command(CircleGait(amplitude=1.0, period=10.0), 0.5, m, L)
-    assert (j.k_skin, j.k_cable) == pytest.approx((0.065, 65.0), rel=1e-12)  # 0.05 and 50 tau_ref (README)
+    assert (j.k_skin, j.k_cable) == pytest.approx((0.52, 65.0), rel=1e-12)  # 0.4 and 50 tau_ref (README)
+
+
+def test_every_default_of_the_cable_scheme_is_the_one_the_library_uses():
+    from swimkit.analysis.calibration import CalibrationModel
+    from swimkit.cli.options import DEFAULTS
+    from swimkit.joints.cable import DEFAULT_K_CABLE_REL, DEFAULT_K_SKIN_REL, DEFAULT_SLACK_RATIO
+
+    assert DEFAULTS["slack_ratio"] == DEFAULT_SLACK_RATIO
+    tau = torque_scale(preset("granular"), 0.1, 0.066)
+    fields = CalibrationModel.__dataclass_fields__
+    assert fields["k_skin"].default == pytest.approx(DEFAULT_K_SKIN_REL * tau, rel=1e-12)
+    assert fields["k_cable"].default == pytest.approx(DEFAULT_K_CABLE_REL * tau, rel=1e-12)
+    assert fields["slack_ratio"].default == DEFAULT_SLACK_RATIO
 
 
 def test_docs_and_help_state_the_formula_that_is_computed():

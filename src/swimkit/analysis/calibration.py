@@ -34,7 +34,7 @@ import numpy as np
 from ..errors import ConvergenceError, InputError
 from ..gaits.base import Gait
 from ..geometry.body import Body
-from ..joints.cable import CableJoints
+from ..joints.cable import DEFAULT_SLACK_RATIO, CableJoints
 from ..joints.springs import LinearSpring
 from ..media.granular import GranularMedium
 from ..provenance import provenance
@@ -70,9 +70,9 @@ class CalibrationModel:
     medium: object
     command: Gait
     compliance: str = "cable"
-    k_skin: float = 0.065
+    k_skin: float = 0.52
     k_cable: float = 65.0
-    slack_ratio: float = 1.5
+    slack_ratio: float = DEFAULT_SLACK_RATIO
     joint_limit: float | None = math.radians(75.0)
     stiffness: float = 2.6
     cycles: int = 7

@@ -48,7 +48,7 @@ from ..gaits.circle import CircleGait
 from ..gaits.fourier import FourierGait
 from ..gaits.shifted import PhaseShifted
 from ..joints.actuator import DEFAULT_TORQUE_LIMIT, TorqueLimited
-from ..joints.cable import CableJoints
+from ..joints.cable import DEFAULT_SLACK_RATIO, CableJoints
 from ..provenance import provenance
 from ..validation import check_int, check_nonnegative, check_positive
 
@@ -160,7 +160,7 @@ class ObstacleConfig:
     step_cap: float = DEFAULT_STEP_CAP
     k_skin: float | None = None
     k_cable: float | None = None
-    slack_ratio: float = 1.5
+    slack_ratio: float = DEFAULT_SLACK_RATIO
     window_cycles: int | None = WINDOW_CYCLES
     joint_limit_deg: float | None = 75.0
     cable_reference: Gait | None = None

@@ -14,9 +14,9 @@ Layout (SI units; angles in degrees where the key says so)::
     v0 = 0.0001         # m/s
 
     [joints]            # option values of simulate/optimize, by their flag names with _
-    k_skin = 0.065      # N m/rad
+    k_skin = 0.52       # N m/rad
     k_cable = 65.0      # N m/rad
-    slack_ratio = 1.5
+    slack_ratio = 1.7
 
     [fit]               # how the values were obtained (informational)
 

@@ -31,7 +31,7 @@ from . import types
 DEFAULTS = {
     "medium": "granular", "frame": "average", "links": 3, "link_length": 0.10, "elements": 12,
     "gait": "circle", "amplitude": 60.0, "period": 10.0,
-    "G": 0.5, "slack_ratio": 1.5, "joint_limit": 75.0,
+    "G": 0.5, "slack_ratio": 1.7, "joint_limit": 75.0,
     "cycles": 7, "discard": 2, "steps_per_cycle": 200, "prediction_grid": 41, "wave_number": 0.5,
 }
 
@@ -117,7 +117,7 @@ def add_compliance(p: argparse.ArgumentParser, choices=("rigid", "spring", "cabl
                             "medium's torque scale: (C_S + C_F) L^2 for granular media, c_perp v L^2 for "
                             "viscous media at the command's peak speed v)")
     g.add_argument("--k-skin", type=NONNEG_STIFFNESS, default=None, metavar="NM_PER_RAD",
-                   help=f"cable only: skin stiffness, {_r(NONNEG_STIFFNESS)} (default 0.05 tau_ref)")
+                   help=f"cable only: skin stiffness, {_r(NONNEG_STIFFNESS)} (default 0.4 tau_ref)")
     g.add_argument("--k-cable", type=STIFFNESS, default=None, metavar="NM_PER_RAD",
                    help=f"cable only: stiffness of a taut cable, {_r(STIFFNESS)} (default 50 tau_ref)")
     g.add_argument("--slack-ratio", type=types.slack_ratio, default=None, metavar="C",

@@ -33,6 +33,7 @@ from ..gaits.base import Gait
 from ..io.objects import from_json, register, to_json
 from ..joints import CableJoints, JointModel, LinearSpring, RigidJoints
 from ..joints.base import torque_scale
+from ..joints.cable import DEFAULT_SLACK_RATIO
 from ..mechanics.displacement import area_integral
 from ..mechanics.fields import ConnectionField, ShapeGrid, compute_field
 from ..mechanics.frames import conjugate, offset_and_gradient_at, offset_at, transform_velocity
@@ -66,7 +67,7 @@ class CompliantRunConfig:
         Linear spring stiffness, N m/rad (spring); default 2 tau_ref. A tuple runs one batch row
         per value (a stiffness sweep).
     k_skin, k_cable : float or None
-        Cable-scheme stiffnesses, N m/rad; defaults 0.05 and 50 tau_ref.
+        Cable-scheme stiffnesses, N m/rad; defaults 0.4 and 50 tau_ref.
     slack_ratio : float
         Cable slack ratio l0 / r (> 1).
     amplitude_deg : float
@@ -104,7 +105,7 @@ class CompliantRunConfig:
     stiffness: float | tuple[float, ...] | None = None
     k_skin: float | None = None
     k_cable: float | None = None
-    slack_ratio: float = 1.5
+    slack_ratio: float = DEFAULT_SLACK_RATIO
     amplitude_deg: float = 60.0
     period: float = 10.0
     cycles: int = 7

@@ -31,6 +31,7 @@ from ..analysis.energetics import CycleEnergetics, gait_energetics
 from ..errors import ConvergenceError, InputError
 from ..joints import JointModel, LinearSpring, RigidJoints
 from ..joints.base import torque_scale
+from ..joints.cable import DEFAULT_SLACK_RATIO
 from ..gaits import FourierGait
 from ..optimize.commands import (JOINT_LIMIT_TOLERANCE_DEG, CommandCheck, EndToEndResult, SynthesisResult,
                                  SynthesisSettings, cable_joints_for_target, optimize_command_end_to_end,
@@ -77,7 +78,7 @@ class OptimizeConfig:
     stiffness: float | None = None
     k_skin: float | None = None
     k_cable: float | None = None
-    slack_ratio: float = 1.5
+    slack_ratio: float = DEFAULT_SLACK_RATIO
     joint_limit_deg: float = 75.0
     problem: EmergentProblem = field(default_factory=lambda: EmergentProblem(grid_points=31, refine_iterations=15))
     synthesis: SynthesisSettings = field(default_factory=lambda: SynthesisSettings(iterations=15))

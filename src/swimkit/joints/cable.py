@@ -39,10 +39,11 @@ from ..kernels.bundles import JOINT_CABLE, JointSpec, kernel_array
 from .base import JointEnergy, JointModel, compiled_energy, compiled_torque, torque_scale
 
 #: Defaults in units of the medium's torque scale tau_ref = (C_S + C_F) L^2 (granular;
-#: docs/model.md section 4).
-DEFAULT_K_SKIN_REL = 0.05
+#: docs/model.md section 4). Skin 0.4 tau_ref and slack 1.7 put the defaults inside the region
+#: where the paper's claims hold together (docs/claims.md); taut cables 50 tau_ref.
+DEFAULT_K_SKIN_REL = 0.4
 DEFAULT_K_CABLE_REL = 50.0
-DEFAULT_SLACK_RATIO = 1.5
+DEFAULT_SLACK_RATIO = 1.7
 #: Joint stops are this many times stiffer than a taut cable (a hard stop, not a cable).
 STOP_STIFFNESS_REL = 20.0
 #: Robot geometry for cable and spool commands (the paper: 9.5 mm spool inner diameter).
@@ -70,9 +71,10 @@ class CableJoints(JointModel):
     amplitude : float or array (n_joints,)
         ``A_psi``, the commanded amplitude in rad (default in :meth:`for_command`: peak |psi_i|).
     k_skin : float
-        Skin stiffness, N m/rad.
+        Skin stiffness, N m/rad (default 0.4, i.e. the relative default at tau_ref = 1 N m; use
+        :meth:`for_command` for the medium's scale).
     k_cable : float
-        Stiffness of a taut cable, N m/rad.
+        Stiffness of a taut cable, N m/rad (default 50, likewise).
     slack_ratio : float
         ``c = l0 / r`` (> 1 for any slack).
     pulley_radius, nominal_length, spool_diameter : float
@@ -88,8 +90,8 @@ class CableJoints(JointModel):
 
     G: np.ndarray | float = 0.0
     amplitude: np.ndarray | float = np.pi / 3
-    k_skin: float = 0.05
-    k_cable: float = 50.0
+    k_skin: float = DEFAULT_K_SKIN_REL
+    k_cable: float = DEFAULT_K_CABLE_REL
     slack_ratio: float = DEFAULT_SLACK_RATIO
     pulley_radius: float = DEFAULT_PULLEY_RADIUS
     nominal_length: float = DEFAULT_NOMINAL_LENGTH
@@ -126,7 +128,7 @@ class CableJoints(JointModel):
     def for_command(cls, command: Gait, G: np.ndarray | float, medium: Medium, link_length: float,
                     k_skin: float | None = None, k_cable: float | None = None, **kwargs) -> "CableJoints":
         """Cable joints for a command: ``A_psi`` = peak |psi_i| per joint, stiffness defaults
-        ``k_skin = 0.05 tau_ref``, ``k_cable = 50 tau_ref`` with ``tau_ref`` the medium's torque
+        ``k_skin = 0.4 tau_ref``, ``k_cable = 50 tau_ref`` with ``tau_ref`` the medium's torque
         scale (``(C_S + C_F) L^2`` for granular media) at the command's peak joint-tip speed."""
         peak = command.max_abs_angle()
         speed = float(np.max(np.abs(command.sample(256)[2]))) * link_length
