@@ -94,18 +94,43 @@ def test_three_links_reproduce_the_three_link_optimiser(medium, published):
     assert rate.min() > 0.05 and share > 0.8
 
 
-def test_bad_problem_and_failure():
+def test_bad_problem_and_failure(monkeypatch):
     with pytest.raises(InputError, match="order"):
         ChainProblem(order=0)
     with pytest.raises(InputError, match="min_first_harmonic_share"):
         ChainProblem(min_first_harmonic_share=1.5)
     body, medium = SwimmerConfig(medium="viscous", n_links=4, link_length=0.075, elements_per_link=2).build()
-    # a rotation tolerance no SLSQP step can meet from a serpenoid start with 1 iteration is still met (the
-    # serpenoid has zero rotation); an impossible first-harmonic share of 1 with order 2 forbids the
-    # starts' own neighbourhood only at equality: the optimiser must still end feasible or raise
-    try:
-        opt = optimize_chain_gait(body, medium, ChainProblem(order=2, amplitudes=1, wave_numbers=2, starts=1,
-                                                             iterations=1, n_samples=32, exact_steps=16))
-    except ConvergenceError:
-        return
-    assert np.max(opt.gait.max_abs_angle(16384)) <= LIMIT * (1 + 1e-9)
+    problem = ChainProblem(order=1, amplitudes=1, wave_numbers=2, starts=1, iterations=3, n_samples=32,
+                           exact_steps=16)
+    import swimkit.optimize.chain as chain
+
+    def broken(body, medium, gaits, n_steps=64):  # a balance that returns NaN past the scan
+        out = exact_scores(body, medium, gaits, n_steps)
+        return out if len(gaits) == 2 else out * np.nan
+
+    monkeypatch.setattr(chain, "exact_scores", broken)
+    with pytest.raises(ConvergenceError, match="not finite"):
+        optimize_chain_gait(body, medium, problem)
+
+
+def test_stiff_joints_synthesise_the_target_for_four_joints(five):
+    """Command synthesis for N_j = 4: through stiff springs the inverse-dynamics command is the target
+    (the joint torque / K, K = 1e5 N m/rad, is below 1e-3 deg); through the cable scheme at G = 0 (taut
+    cables, 50 tau_ref) the learned command realises the target within 0.5 deg RMS and keeps its
+    displacement."""
+    from swimkit.joints import LinearSpring
+    from swimkit.optimize.commands import SynthesisSettings, cable_joints_for_target, synthesize_commands
+
+    body, medium, opt = five
+    g = opt.gait
+    t = np.linspace(0, g.period, 50, endpoint=False)
+    st = SynthesisSettings(iterations=4, steps_per_cycle=100, verify_cycles=3, discard=1)
+    sp = synthesize_commands(body, medium, LinearSpring(K=1e5, n_joints=4), g, st)
+    assert sp.method == "inverse dynamics"
+    np.testing.assert_allclose(np.degrees(sp.commands[0].shape(t)), np.degrees(g.shape(t)), atol=0.01)
+    assert sp.rms_error_deg[0] < 0.01 and sp.realised.shape[-1] == 4
+    cable = cable_joints_for_target(g, 0.0, medium, body.link_length, joint_limit=LIMIT)
+    s = synthesize_commands(body, medium, cable, g, st)
+    assert s.rms_error_deg[0] < 0.5
+    assert s.max_abs_alpha_deg[0] <= 75.0 + 0.25
+    assert s.displacement_mean[0] == pytest.approx(opt.motion[0], rel=0.02)

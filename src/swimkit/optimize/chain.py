@@ -298,7 +298,9 @@ def serpenoid_scan(body: Body, medium: Medium, problem: ChainProblem = ChainProb
 
 
 def _refine(body: Body, medium: Medium, problem: ChainProblem, x0: np.ndarray):
-    """SLSQP from ``x0``: ``(x, value BL, feasible, iterations)``."""
+    """SLSQP from ``x0``: ``(x, value BL, feasible, iterations, message)``; ``x`` is SLSQP's result if
+    it is feasible (box at the sampled instants, rotation, one loop), else the best feasible point
+    it evaluated, else None."""
     from scipy.optimize import minimize  # scipy only where used
 
     nj, p, T = body.n_joints, problem.order, problem.period
@@ -314,10 +316,19 @@ def _refine(body: Body, medium: Medium, problem: ChainProblem, x0: np.ndarray):
             raise ConvergenceError("N-link gait optimisation: the exact displacement is not finite")
         return ex
 
+    best = {"x": None, "f": -np.inf}
+
+    def feasible(x, v) -> bool:
+        return bool(np.all(np.isfinite(x)) and np.all(np.abs(big @ x) <= lim * (1 + 1e-6))
+                    and abs(v[2]) <= tol * 1.01 and np.all(loop(x) >= -1e-6))
+
     def value(x):
         key = ("v", x.tobytes())
         if key not in cache:
-            cache[key] = scores([x])[0]
+            cache[key] = v = scores([x])[0]
+            f = math.hypot(v[0], v[1]) / bl
+            if f > best["f"] and feasible(x, v):  # the best feasible iterate seen (SLSQP's may not be)
+                best["x"], best["f"] = x.copy(), f
         return cache[key]
 
     def grad(x):
@@ -351,9 +362,11 @@ def _refine(body: Body, medium: Medium, problem: ChainProblem, x0: np.ndarray):
     res = minimize(lambda x: -length(x), x0, jac=lambda x: -length_grad(x), constraints=cons, method="SLSQP",
                    options={"maxiter": problem.iterations, "ftol": 1e-9})
     x = np.asarray(res.x, float)
-    feasible = bool(np.all(np.isfinite(x)) and np.all(np.abs(big @ x) <= lim * (1 + 1e-6))
-                    and abs(value(x)[2]) <= tol * 1.01 and np.all(loop(x) >= -1e-6))
-    return x, (length(x) if feasible else float("nan")), feasible, int(res.nit), str(res.message)
+    if not feasible(x, value(x)) or length(x) < best["f"]:
+        x = best["x"]
+    if x is None:
+        return None, float("nan"), False, int(res.nit), str(res.message)
+    return x, length(x), True, int(res.nit), str(res.message)
 
 
 def optimize_chain_gait(body: Body, medium: Medium, problem: ChainProblem = ChainProblem()) -> ChainOptimum:

@@ -102,7 +102,7 @@ class SynthesisResult:
         RMS distance between realised and target gait over the last cycle, deg.
     history_deg : array (iterations + 1, B)
         RMS error along the learning iterations, deg.
-    realised : array (B, n + 1, 2)
+    realised : array (B, n + 1, N_j)
         The realised emergent gait over the last verification cycle, rad.
     t : array (n + 1,)
         Times of ``realised`` within the cycle, s.
@@ -147,7 +147,7 @@ class CommandCheck:
         RMS distance of the realised gait from the target over the last cycle, deg.
     max_abs_alpha_deg : array (B,)
         Peak |alpha_i| of the realised gait over the kept cycles, deg.
-    realised : array (B, n + 1, 2)
+    realised : array (B, n + 1, N_j)
         The realised gait over the last cycle, rad.
     """
 
@@ -186,7 +186,7 @@ def verify_commands(body: Body, medium: Medium, joints: JointModel, commands: li
     if joints.is_rigid:
         cycles, discard, alpha0 = 1, 0, None
     else:
-        alpha0 = np.broadcast_to(a_star[0], (nb, 2))
+        alpha0 = np.broadcast_to(a_star[0], (nb, a_star.shape[-1]))
     tr = simulate(body, medium, joints, commands, cycles=cycles, steps_per_cycle=n, alpha0=alpha0)
     sl = tr.last_cycle()
     mean, std = tr.displacement_per_cycle(discard)
@@ -239,11 +239,11 @@ def synthesize_commands(body: Body, medium: Medium, joints: JointModel, target: 
             ad_star = target.velocity(t[:-1])
             psi = np.stack([joints.row(i).bound_inverse(a_star[:-1], ad_star) for i in range(nb)])
         else:
-            psi = np.broadcast_to(a_star[:-1], (nb, n, 2)).copy()
+            psi = np.broadcast_to(a_star[:-1], (nb, n, a_star.shape[-1])).copy()
         commands = _project(t[:-1], psi, settings.order, T)
         for it in range(settings.iterations + 1):
             tr = simulate(body, medium, joints, commands, cycles=settings.cycles, steps_per_cycle=n,
-                          alpha0=np.broadcast_to(a_star[0], (nb, 2)))
+                          alpha0=np.broadcast_to(a_star[0], (nb, a_star.shape[-1])))
             sl = tr.last_cycle()
             err = a_star[None] - tr.alpha[:, sl]
             rms = _rms_deg(tr.alpha[:, sl], a_star[None])
@@ -288,7 +288,7 @@ class EndToEndResult:
     rms_error_deg : array (B,)
         RMS distance of the realised gait from ``target`` over the last cycle, deg (NaN without
         a target).
-    realised : array (B, n + 1, 2)
+    realised : array (B, n + 1, N_j)
         The realised gait over the last verification cycle, rad.
     evaluations : int
         Batched simulations used.
@@ -362,23 +362,24 @@ def optimize_command_end_to_end(body: Body, medium: Medium, joints: JointModel, 
     T = start[0].period
     n = steps_per_cycle
     tt = np.arange(n) * T / n
-    base = np.stack([g.shape(tt) for g in start])  # (B, n, 2)
+    base = np.stack([g.shape(tt) for g in start])  # (B, n, N_j)
+    nj = base.shape[-1]
     p = np.arange(1, order + 1)
     w = 2 * np.pi * np.outer(tt, p) / T
     basis = np.concatenate([np.ones((n, 1)), np.cos(w), np.sin(w)], axis=1)  # (n, 2p+1)
-    nx = 2 * basis.shape[1]
+    nx = nj * basis.shape[1]
     alpha0 = np.stack([g.shape(np.zeros(1))[0] for g in start])
     target_samples = target.shape(np.arange(n + 1) * T / n) if target is not None else None
     accept = joint_limit + tolerance
     bound = joint_limit + 0.8 * tolerance
-    n_con = 2 * (n * (cycles - discard) + 1)  # |alpha_i| <= bound at every kept sample, both joints
+    n_con = nj * (n * (cycles - discard) + 1)  # |alpha_i| <= bound at every kept sample, every joint
     counter = {"sims": 0}
 
     def commands_for(X: np.ndarray) -> list[FourierGait]:
         # X (B, nx): corrections per row
         out = []
         for i in range(X.shape[0]):
-            d = basis @ X[i].reshape(2, -1).T
+            d = basis @ X[i].reshape(nj, -1).T
             out.append(FourierGait.fit(tt, base[i % nb] + d, max(order, 10), T))
         return out
 
@@ -468,7 +469,7 @@ def optimize_command_end_to_end(body: Body, medium: Medium, joints: JointModel, 
                 tr.rotation_per_cycle(verify_discard), tr.alpha[:, sl], tr.t[sl] - tr.t[sl][0])
 
     disp, f, peak, rot = np.zeros(3 * nb), np.full(3 * nb, np.inf), np.full(3 * nb, np.inf), np.zeros(3 * nb)
-    last = np.zeros((3 * nb, n + 1, 2))
+    last = np.zeros((3 * nb, n + 1, nj))
     converged = np.ones(3 * nb, bool)
     groups = [np.arange(3 * nb)]
     try:
