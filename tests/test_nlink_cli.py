@@ -74,7 +74,9 @@ def test_three_link_serpenoid_half_wave_matches_the_circle(capsys):
 
 @pytest.mark.parametrize("argv,needles", [
     (["field", "--links", "5", "--out", "f.nc"], ("--links 5", "field")),
-    (["optimize", "--links", "4"], ("--links 4", "optimize")),
+    (["optimize", "--links", "4", "--amplitude", "50"], ("--amplitude", "--links 4")),
+    (["optimize", "--links", "4", "--objective", "efficiency"], ("--objective efficiency", "3 links")),
+    (["optimize", "--links", "4", "--frame", "optimal"], ("--frame optimal",)),
     (["simulate", "--links", "5"], ("--links 5", "--gait serpenoid")),
     (["simulate", "--wave-number", "2"], ("--wave-number",)),
     (["simulate", "--links", "13"], ("--links",)),
@@ -89,3 +91,23 @@ def test_links_refusals(capsys, tmp_path, monkeypatch, argv, needles):
         code = e.code
     assert_one_line_error(capsys, code, *needles)
     assert not any(tmp_path.iterdir())
+
+
+def test_optimize_links_writes_every_joint(capsys, tmp_path):
+    """``optimize --links 4``: the N-link optimiser, per-joint Fourier coefficients in the JSON and
+    per-joint columns in command.csv (rigid joints: the command is the optimum)."""
+    out = tmp_path / "o"
+    assert main(["optimize", "--links", "4", "--link-length", "0.075", "--medium", "viscous", "--elements", "2",
+                 "--no-head", "--order", "1", "--compliance", "rigid", "--out", str(out), "--json", "--quiet"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert d["n_links"] == 4 and len(d["max_abs_alpha_deg"]) == 3
+    assert len(d["emergent_fourier_deg"]["cos"]) == 3 and len(d["command_fourier_deg"]["sin"]) == 3
+    assert max(d["max_abs_alpha_deg"]) <= 75.0 + 1e-9
+    assert d["optimal_translation_per_cycle_bl"] >= d["serpenoid_best"]["displacement_per_cycle_bl"]
+    assert d["command_displacement_per_cycle_bl"] == pytest.approx(d["optimal_displacement_per_cycle_bl"], rel=1e-3)
+    assert d["circle_displacement_per_cycle_bl"] is None and d["circular_command_amplitude_deg"] is None
+    header = (out / "command.csv").read_text().splitlines()[0].split(",")
+    assert header == ["t_s", "psi1_deg", "psi2_deg", "psi3_deg", "alpha1_target_deg", "alpha2_target_deg",
+                      "alpha3_target_deg"]
+    assert json.loads((out / "optimize.json").read_text())["n_links"] == 4
+    json.dumps(d, allow_nan=False)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import math
 
+from ..errors import InputError
 from . import options as opt
 from .common import emit_json
 from .outputs import Outputs
@@ -57,7 +58,19 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def check(args) -> None:
-    """Refuse the options that do not apply."""
+    """Refuse the options that do not apply (with --links other than 3: the 3-link optimiser's
+    options and the circular command beside the optimum)."""
+    n = opt.links(args)
+    if n != 3:
+        typed = [flag for flag, on in (("--objective efficiency", args.objective != "displacement"),
+                                       ("--fast-objective", args.fast_objective != "auto"),
+                                       ("--no-refine", args.no_refine),
+                                       ("--prediction-grid", opt.given(args, "prediction_grid")),
+                                       ("--gait", opt.given(args, "gait")),
+                                       ("--amplitude", opt.given(args, "amplitude"))) if on]
+        if typed:
+            raise InputError(f"{typed[0]} applies only to 3 links (the 2-joint optimiser and its circular "
+                             f"command); got --links {n}")
     opt.refuse_inapplicable(args, opt.medium_rules() + opt.compliance_rules(DEFAULT_COMPLIANCE, limit_any=True) + [
         opt.Rule(("--mass",), lambda a: False, "to simulate and sweep (optimize reports the work per cycle and the "
                  "towing efficiency, not the cost of transport)")])
@@ -90,9 +103,15 @@ def compute(args, progress):
         end_to_end=args.end_to_end, polish=not args.no_polish)
     result = optimize_run.run(config, progress=progress)
     progress.close_stage()
+    record = result.to_dict()
+    if result.chain is not None:  # no circular command of N_j != 2 joints
+        record["circular_command_amplitude_deg"] = None
+        record["circular_command_displacement_per_cycle_bl"] = None
+        if preset is not None:
+            record["preset"] = preset
+        return record, result
     circle_config = compliant_config(args, kind, (opt.value(args, "G"),), stiffness=args.stiffness)
     circle = run_compliant(args, circle_config, progress, f"circular command A = {circle_config.amplitude_deg:g} deg")
-    record = result.to_dict()
     record["circular_command_amplitude_deg"] = circle_config.amplitude_deg
     record["circular_command_displacement_per_cycle_bl"] = float(circle.displacement_mean[0])
     if preset is not None:
@@ -130,8 +149,9 @@ def run(args) -> int:
         emit_json(record)
     else:
         print(optimize_run.format_summary(result))
-        print(f"circular command A = {record['circular_command_amplitude_deg']:g} deg through the same joints: "
-              f"{record['circular_command_displacement_per_cycle_bl']:.4f} BL/cycle simulated")
+        if record["circular_command_amplitude_deg"] is not None:
+            print(f"circular command A = {record['circular_command_amplitude_deg']:g} deg through the same joints: "
+                  f"{record['circular_command_displacement_per_cycle_bl']:.4f} BL/cycle simulated")
         if written:
             print("wrote " + ", ".join(str(p) for p in written))
     return 0

@@ -39,7 +39,7 @@ DEFAULTS = {
 #: serpenoid travelling wave (any number of links).
 GAIT_FAMILIES = ("circle", "serpenoid")
 #: Commands that take ``--links`` other than 3 (the others need 2 joints: a 2-D shape plane).
-LINKS_COMMANDS = ("simulate",)
+LINKS_COMMANDS = ("simulate", "optimize")
 
 AMPLITUDE = types.number_in(0.0, 90.0, "deg")
 PERIOD = types.number_in(0.0, 1e6, "s")
@@ -85,7 +85,7 @@ def add_medium_body(p: argparse.ArgumentParser) -> None:
                         "an offset from the average frame; docs/geometric_mechanics.md) (default: average)")
     g.add_argument("--links", type=LINKS, default=None, metavar="N",
                    help=f"number of links, a count {_r(LINKS)} (default {DEFAULTS['links']}, the paper's robot: 2 "
-                        "joints); other than 3 only in simulate, with --gait serpenoid")
+                        "joints); other than 3 only in simulate (with --gait serpenoid) and optimize")
     g.add_argument("--link-length", type=LINK_LENGTH, default=None, metavar="M",
                    help=f"length of each link, {_r(LINK_LENGTH)} (default 0.10; body length BL = --links x this)")
     g.add_argument("--elements", type=ELEMENTS, default=None, metavar="N",
@@ -270,7 +270,7 @@ def links(args) -> int:
     if command not in LINKS_COMMANDS:
         raise InputError(f"--links {n}: {command or 'this command'} needs 3 links (2 joints); other link counts "
                          f"only in {', '.join(LINKS_COMMANDS)}")
-    if value(args, "gait") != "serpenoid":
+    if command == "simulate" and value(args, "gait") != "serpenoid":
         raise InputError(f"--links {n} needs --gait serpenoid (the circle is a gait of 2 joints)")
     if value(args, "frame") == "optimal":
         raise InputError(f"--frame optimal needs 3 links (a 2-D shape grid); got --links {n}")

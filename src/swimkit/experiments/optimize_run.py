@@ -35,7 +35,8 @@ from ..gaits import FourierGait
 from ..optimize.commands import (JOINT_LIMIT_TOLERANCE_DEG, CommandCheck, EndToEndResult, SynthesisResult,
                                  SynthesisSettings, cable_joints_for_target, optimize_command_end_to_end,
                                  synthesize_commands, verify_commands)
-from ..optimize.emergent import EmergentOptimum, EmergentProblem, optimize_emergent_gait
+from ..optimize.chain import ChainOptimum, ChainProblem, optimize_chain_gait
+from ..optimize.emergent import EmergentOptimum, EmergentProblem, GaitScore, optimize_emergent_gait
 from ..provenance import provenance
 from ..validation import check_int, check_nonnegative, check_positive, check_range
 from .swimmer import SwimmerConfig
@@ -148,6 +149,7 @@ class OptimizeResult:
     end_to_end_check: CommandCheck | None = None
     polish_error: str | None = None
     polish_rounds: int = 0
+    chain: ChainOptimum | None = None
 
     @property
     def inside_box(self) -> bool:
@@ -158,15 +160,20 @@ class OptimizeResult:
         """The ``--json`` object (keys documented in the README)."""
         o, s, c = self.optimum, self.synthesis, self.check
         limit = self.config.joint_limit_deg
+        ch = self.chain
         out = {
             "optimal_displacement_per_cycle_bl": o.score.exact_bl,
-            "optimal_first_order_displacement_per_cycle_bl": o.score.first_order_bl,
+            **({"n_links": ch.gait.n_joints + 1, "optimal_translation_per_cycle_bl": ch.displacement_bl,
+                "optimal_heading_deg": math.degrees(ch.heading_rad),
+                "serpenoid_best": ch.to_dict()["serpenoid_best"], "optimizer": "serpenoid scan + exact SLSQP "
+                "(swimkit.optimize.chain)"} if ch is not None else {}),
+            "optimal_first_order_displacement_per_cycle_bl": o.score.first_order_bl if ch is None else None,
             "optimal_rotation_per_cycle_rad": o.score.rotation_rad,
             "fast_objective": o.fast_objective,
             **({"optimal_direction_aware_prediction_bl": o.score.first_order_bl}
                if o.fast_objective == "direction-aware" else {}),
             "stage1_displacement_per_cycle_bl": o.stage1_score.exact_bl,
-            "stage1_first_order_displacement_per_cycle_bl": o.stage1_score.first_order_bl,
+            "stage1_first_order_displacement_per_cycle_bl": o.stage1_score.first_order_bl if ch is None else None,
             "stage1_elapsed_s": o.stage1_elapsed_s,
             "command_route": self.route,
             "command_displacement_per_cycle_bl": float(c.displacement_mean[0]),
@@ -194,8 +201,8 @@ class OptimizeResult:
             **({"optimal_work_per_cycle_j": float(self.optimum_energetics.work_per_cycle_j[0]),
                 "optimal_towing_efficiency": float(self.optimum_energetics.towing_efficiency[0]),
                 "energetics_pacing": self.optimum_energetics.pacing} if self.optimum_energetics is not None else {}),
-            "circle_displacement_per_cycle_bl": o.circle.exact_bl,
-            "square_displacement_per_cycle_bl": o.square.exact_bl,
+            "circle_displacement_per_cycle_bl": o.circle.exact_bl if ch is None else None,
+            "square_displacement_per_cycle_bl": o.square.exact_bl if ch is None else None,
             "synthesis_method": s.method,
             "emergent_fourier_deg": _fourier_dict(o.gait),
             "command_fourier_deg": _fourier_dict(self.command),
@@ -267,7 +274,11 @@ def run(config: OptimizeConfig, progress=None) -> OptimizeResult:
     limit = math.radians(config.joint_limit_deg)
     problem = config.problem if config.problem.joint_limit == limit else _with_limit(config.problem, limit)
     stage("optimal emergent gait")
-    optimum = optimize_emergent_gait(body, medium, problem)
+    chain = None
+    if body.n_joints == 2:
+        optimum = optimize_emergent_gait(body, medium, problem)
+    else:
+        chain, optimum = chain_optimum(body, medium, problem)
     energetics = gait_energetics(body, medium, optimum.gait, n_steps=128)
     if config.compliance == "cable":
         joints = cable_joints_for_target(optimum.gait, config.G, medium, body.link_length, k_skin=config.k_skin,
@@ -276,7 +287,7 @@ def run(config: OptimizeConfig, progress=None) -> OptimizeResult:
     elif config.compliance == "spring":
         speed = float(np.max(np.abs(optimum.gait.sample(256)[2]))) * body.link_length
         K = 2.0 * torque_scale(medium, body.link_length, speed) if config.stiffness is None else config.stiffness
-        joints = LinearSpring(K=K)
+        joints = LinearSpring(K=K, n_joints=body.n_joints)
     else:
         joints = RigidJoints()
     st = config.synthesis
@@ -329,7 +340,28 @@ def run(config: OptimizeConfig, progress=None) -> OptimizeResult:
                           command=command,
                           check=check, route=route, polish_reason=reason, polished=polished,
                           polished_check=polished_check, end_to_end_check=e2e_check, polish_error=polish_error,
-                          polish_rounds=polish_rounds)
+                          polish_rounds=polish_rounds, chain=chain)
+
+
+def chain_optimum(body, medium, problem: EmergentProblem) -> tuple[ChainOptimum, EmergentOptimum]:
+    """The N-link optimum (:func:`~swimkit.optimize.chain.optimize_chain_gait`, box, order and
+    period of ``problem``) and the same as an :class:`EmergentOptimum` for the rest of the run:
+    ``score.exact_bl`` is the forward component dx / BL (what the verification simulates), the
+    serpenoid scan's best stands for stage 1, there are no first-order figures, circle, square nor
+    field (None / NaN)."""
+    if problem.objective != "displacement":
+        raise InputError("the N-link optimiser maximises the displacement; --objective efficiency needs 3 links",
+                         "objective")
+    chain = optimize_chain_gait(body, medium, ChainProblem(joint_limit=problem.joint_limit, order=problem.order,
+                                                           period=problem.period))
+    nan = float("nan")
+    score = GaitScore(float(chain.motion[0]), float(chain.motion[2]), nan)
+    stage1 = GaitScore(chain.serpenoid_displacement_bl, 0.0, nan)
+    optimum = EmergentOptimum(gait=chain.gait, score=score, stage1_score=stage1, start_scores=chain.start_values_bl,
+                              circle=None, square=None, max_abs_alpha=chain.max_abs_alpha, field=None,
+                              elapsed_s=chain.elapsed_s, provenance=chain.provenance, fast_objective="serpenoid scan",
+                              stage1_elapsed_s=chain.scan_elapsed_s)
+    return chain, optimum
 
 
 def _with_limit(problem: EmergentProblem, limit: float) -> EmergentProblem:
@@ -352,7 +384,8 @@ def write_outputs(result: OptimizeResult, out_dir) -> list:
     path = out_dir / "command.csv"
     with open(path, "w", newline="") as fh:
         w = csv.writer(fh)
-        w.writerow(["t_s", "psi1_deg", "psi2_deg", "alpha1_target_deg", "alpha2_target_deg"])
+        nj = cmd.n_joints
+        w.writerow(["t_s"] + [f"psi{i + 1}_deg" for i in range(nj)] + [f"alpha{i + 1}_target_deg" for i in range(nj)])
         psi = np.degrees(cmd.shape(t))
         target = np.degrees(result.optimum.gait.shape(t))
         for k in range(t.size):
@@ -379,10 +412,19 @@ def format_summary(result: OptimizeResult) -> str:
     """Readable summary (BL per cycle, degrees)."""
     d = result.to_dict()
     opt = d["optimal_displacement_per_cycle_bl"]
-    lines = [f"optimal emergent gait ({d['objective']}): {opt:.4f} BL/cycle exact "
-             f"({d['optimal_first_order_displacement_per_cycle_bl']:.4f} first order), peak |alpha| "
-             f"{', '.join(f'{a:.1f}' for a in d['max_abs_alpha_deg'])} deg; circle {d['circle_displacement_per_cycle_bl']:.4f}, "
-             f"square {d['square_displacement_per_cycle_bl']:.4f}",
+    peak = ', '.join(f'{a:.1f}' for a in d['max_abs_alpha_deg'])
+    if result.chain is not None:
+        sb = d["serpenoid_best"]
+        head = (f"optimal gait of {d['n_links']} links ({d['objective']}): {d['optimal_translation_per_cycle_bl']:.4f} "
+                f"BL/cycle exact translation (forward {opt:.4f}, heading {d['optimal_heading_deg']:.1f} deg), peak "
+                f"|alpha| {peak} deg; best serpenoid {sb['displacement_per_cycle_bl']:.4f} (A = "
+                f"{sb['amplitude_deg']:.1f} deg, K = {sb['wave_number']:.3f})")
+    else:
+        head = (f"optimal emergent gait ({d['objective']}): {opt:.4f} BL/cycle exact "
+                f"({d['optimal_first_order_displacement_per_cycle_bl']:.4f} first order), peak |alpha| "
+                f"{peak} deg; circle {d['circle_displacement_per_cycle_bl']:.4f}, "
+                f"square {d['square_displacement_per_cycle_bl']:.4f}")
+    lines = [head,
              f"  work into the medium {d['optimal_work_per_cycle_j']:.4g} J per cycle, towing efficiency "
              f"{d['optimal_towing_efficiency']:.4f}",
              f"synthesised command ({d['synthesis_method']}): {d['synthesised_displacement_per_cycle_bl']:.4f} "
