@@ -14,7 +14,8 @@ from pathlib import Path
 from typing import Any, Callable, Mapping
 
 from ..errors import InputError
-from . import circle_table, claims, compliance, energetics_study, field_figure, obstacles_figure, optimization
+from . import (circle_table, claims, compliance, energetics_study, field_figure, nlink_optimum, obstacles_figure,
+               optimization)
 from ..optimize.emergent import EmergentProblem
 from .swimmer import SwimmerConfig
 
@@ -334,6 +335,16 @@ FIGURES: dict[str, FigureSpec] = {
         _obstacle_plot(("save_traversal_vs_G", "fig_obstacles_probability.png")),
         ("fig_obstacles_probability.png",), obstacles_figure.probability_markdown, in_reproduce=False,
         caption=_PROBABILITY_CAPTION),
+    "nlink-optimum": FigureSpec(
+        "nlink-optimum", "optimal rigid gaits of a 5-link and a 3-link swimmer of equal total length, viscous and "
+        "granular: joint angles, displacement per cycle and body shapes (docs/geometric_mechanics.md)",
+        lambda quick: nlink_optimum.quick_config() if quick else nlink_optimum.NLinkOptimumConfig(),
+        nlink_optimum.run, nlink_optimum.plot, ("fig_nlink_optimum.png",), nlink_optimum.markdown,
+        in_reproduce=False,
+        caption="Optimal rigid gaits of the 3-link and the 5-link swimmer (same total length 0.30 m, T head, average "
+                "frame, joint box 75 deg, Fourier order 3, one loop per cycle) in viscous (r = 2) and granular media: "
+                "joint angles over a cycle, displacement per cycle (|net translation| / BL) beside the best "
+                "serpenoid of the scan, and the body shapes over a cycle in the body frame."),
 }
 
 
