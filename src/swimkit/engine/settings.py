@@ -55,7 +55,7 @@ class SolverSettings:
     armijo: float = 1e-4
     backtrack: tuple[float, ...] = (0.5, 0.2, 0.05, 0.01, 0.001)
     continuation: tuple[float, ...] = CONTINUATION
-    substeps: tuple[int, ...] = (4, 16, 64)
+    substeps: tuple[int, ...] = (4, 16, 64, 256)
     guide_drag_ratio: float = 3.0
     threads: int = 0
 

@@ -68,8 +68,14 @@ def run(config: EnergeticsStudyConfig) -> EnergeticsStudyResult:
 
 
 def work_per_bl(e: CycleEnergetics) -> np.ndarray:
-    """Work into the medium per body length travelled forward, J/BL."""
-    return e.work_per_cycle_j / e.displacement_per_cycle_bl
+    """Work into the medium per body length travelled forward, J/BL (NaN-free: infinite where the
+    swimmer makes no forward progress, displacement <= 0)."""
+    d = np.asarray(e.displacement_per_cycle_bl, float)
+    return np.where(d > 0, e.work_per_cycle_j / np.where(d > 0, d, 1.0), np.inf)
+
+
+def _per_bl_cell(value: float) -> str:
+    return f"{value:.1f}" if np.isfinite(value) else "(no forward motion)"
 
 
 def markdown(result: EnergeticsStudyResult) -> str:
@@ -81,13 +87,13 @@ def markdown(result: EnergeticsStudyResult) -> str:
     for i, G in enumerate(result.G):
         lines.append(f"| {G:g} | {c.displacement_per_cycle_bl[i]:.4f} | {c.work_per_cycle_j[i]:.3f} | "
                      f"{c.positive_work_per_cycle_j[i]:.3f} | {c.peak_elastic_energy_j[i]:.3f} | "
-                     f"{work_per_bl(c)[i]:.1f} | {c.towing_efficiency[i]:.4f} |")
+                     f"{_per_bl_cell(work_per_bl(c)[i])} | {c.towing_efficiency[i]:.4f} |")
     lines += ["", "Rigid optimal emergent gaits (granular, 75 deg box, exact):", "",
               "| objective | displacement (BL/cycle) | W (J/cycle) | W per BL (J/BL) | towing efficiency |",
               "|---|---|---|---|---|"]
     for i, name in enumerate(("displacement", "efficiency")):
         lines.append(f"| {name} | {o.displacement_per_cycle_bl[i]:.4f} | {o.work_per_cycle_j[i]:.3f} | "
-                     f"{work_per_bl(o)[i]:.1f} | {o.towing_efficiency[i]:.4f} |")
+                     f"{_per_bl_cell(work_per_bl(o)[i])} | {o.towing_efficiency[i]:.4f} |")
     lines += ["", "Viscous (r = 2), rigid circles, no head, T = 10 s:", "",
               "| amplitude (deg) | displacement (BL/cycle) | W (J/cycle) | towing efficiency |", "|---|---|---|---|"]
     for i, a in enumerate(result.config.viscous_amplitudes_deg):
