@@ -4,6 +4,11 @@ The grid is ``n x n`` points over ``[-half_range, half_range]^2`` rad (``alpha_1
 first axis). Curl derivatives are second-order central differences on the grid
 (``numpy.gradient`` with second-order one-sided edges). Height functions are stored in SI
 (m/rad^2; rad/rad^2 for theta) and, for the translational rows, also in BL/rad^2.
+
+Bodies of more than two joints: the grid lies in a :class:`~swimkit.mechanics.planes.ShapePlane`
+(``shape = origin + a u + b v``) and the field is that of the restricted connection ``A [u v]``
+in the plane coordinates ``(a, b)`` (``alpha_1, alpha_2`` read ``a, b``). A field of a two-joint
+body on its own joint plane carries ``plane = None`` and is computed and stored as before.
 """
 
 from __future__ import annotations
@@ -19,6 +24,7 @@ from ..provenance import provenance
 from ..validation import check_int, check_positive
 from .connection import Connection, local_connection
 from .height import lie_bracket
+from .planes import ShapePlane
 
 ROWS = ("x", "y", "theta")
 
@@ -69,6 +75,9 @@ class ConnectionField:
         For a field in optimal coordinates (:func:`swimkit.mechanics.frames.to_optimal_frame`):
         the offset ``h(alpha) = (p_x m, p_y m, phi rad)`` of the optimal frame from the body's
         base frame (``g_optimal = g_base h``); None for the body's own frames.
+    plane : ShapePlane or None
+        The plane of shape space the grid lies in (grid coordinates ``(a, b)``, the connection
+        ``A [u v]``); None for a two-joint body's own shape space ``(alpha_1, alpha_2)``.
     """
 
     axis: np.ndarray
@@ -79,6 +88,12 @@ class ConnectionField:
     body_length: float
     provenance: dict = field(default_factory=dict)
     frame_offset: np.ndarray | None = None
+    plane: ShapePlane | None = None
+
+    @property
+    def coordinate_names(self) -> tuple[str, str]:
+        """Names of the grid coordinates: ``("alpha1", "alpha2")``, or ``("a", "b")`` on a plane."""
+        return ("alpha1", "alpha2") if self.plane is None else ("a", "b")
 
     @property
     def frame(self) -> str:
@@ -97,36 +112,61 @@ class ConnectionField:
         import xarray as xr
 
         deg = np.degrees(self.axis)
-        coords = {"alpha1": ("alpha1", self.axis, {"units": "rad", "long_name": "joint 1 angle"}),
-                  "alpha2": ("alpha2", self.axis, {"units": "rad", "long_name": "joint 2 angle"}),
-                  "row": ("row", list(ROWS), {"long_name": "body-velocity component"}),
-                  "joint": ("joint", [1, 2], {"long_name": "shape-velocity component"}),
-                  "alpha1_deg": ("alpha1", deg, {"units": "degree"}),
-                  "alpha2_deg": ("alpha2", deg, {"units": "degree"})}
+        c1, c2 = self.coordinate_names
+        if self.plane is None:
+            coords = {"alpha1": ("alpha1", self.axis, {"units": "rad", "long_name": "joint 1 angle"}),
+                      "alpha2": ("alpha2", self.axis, {"units": "rad", "long_name": "joint 2 angle"}),
+                      "row": ("row", list(ROWS), {"long_name": "body-velocity component"}),
+                      "joint": ("joint", [1, 2], {"long_name": "shape-velocity component"}),
+                      "alpha1_deg": ("alpha1", deg, {"units": "degree"}),
+                      "alpha2_deg": ("alpha2", deg, {"units": "degree"})}
+            velocity = "joint"
+        else:
+            la, lb = self.plane.axis_labels
+            coords = {"a": ("a", self.axis, {"units": "rad", "long_name": f"plane coordinate a (along u: {la})"}),
+                      "b": ("b", self.axis, {"units": "rad", "long_name": f"plane coordinate b (along v: {lb})"}),
+                      "row": ("row", list(ROWS), {"long_name": "body-velocity component"}),
+                      "coordinate": ("coordinate", ["a", "b"],
+                                     {"long_name": "shape-velocity component in the plane (a_dot, b_dot)"}),
+                      "shape_joint": ("shape_joint", np.arange(1, self.plane.n_joints + 1),
+                                      {"long_name": "joint of the body (1 nearest the head)"}),
+                      "a_deg": ("a", deg, {"units": "degree"}),
+                      "b_deg": ("b", deg, {"units": "degree"})}
+            velocity = "coordinate"
         bl = self.body_length
         data = {
-            "connection": (("alpha1", "alpha2", "row", "joint"), self.connection,
+            "connection": ((c1, c2, "row", velocity), self.connection,
                            {"units": "m/rad (x, y); rad/rad (theta)",
                             "long_name": "local connection A, xi = A alpha_dot"}),
-            "curl": (("alpha1", "alpha2", "row"), self.curl,
+            "curl": ((c1, c2, "row"), self.curl,
                      {"units": "m/rad^2 (x, y); rad/rad^2 (theta)", "long_name": "height function dA (curl)"}),
-            "bracket": (("alpha1", "alpha2", "row"), self.bracket,
+            "bracket": ((c1, c2, "row"), self.bracket,
                         {"units": "m/rad^2 (x, y); 0 (theta)", "long_name": "local Lie bracket [A1, A2]"}),
-            "height_x_bl": (("alpha1", "alpha2"), self.curl[..., 0] / bl,
+            "height_x_bl": ((c1, c2), self.curl[..., 0] / bl,
                             {"units": "BL/rad^2", "long_name": "forward height function"}),
-            "total_curvature_x_bl": (("alpha1", "alpha2"), self.total_curvature[..., 0] / bl,
+            "total_curvature_x_bl": ((c1, c2), self.total_curvature[..., 0] / bl,
                                      {"units": "BL/rad^2", "long_name": "forward total curvature"}),
-            "nonlinearity": (("alpha1", "alpha2"), self.nonlinearity,
+            "nonlinearity": ((c1, c2), self.nonlinearity,
                              {"units": "1", "long_name": "relative distance of xi(alpha_dot) from linear"}),
         }
         if self.frame_offset is not None:
-            data["frame_offset"] = (("alpha1", "alpha2", "row"), self.frame_offset,
+            data["frame_offset"] = ((c1, c2, "row"), self.frame_offset,
                                     {"units": "m (x, y); rad (theta)",
                                      "long_name": "offset h of the optimal frame from the base frame, "
                                                   "g_optimal = g_base h"})
         attrs = {"body_length_m": bl, "frame": self.frame,
                  "conventions": "xi = A(alpha) alpha_dot; curl = dA2/dalpha1 - dA1/dalpha2",
                  "provenance_json": json.dumps(self.provenance)}
+        if self.plane is not None:
+            p = self.plane
+            data["plane_origin"] = ("shape_joint", np.asarray(p.origin),
+                                    {"units": "rad", "long_name": "base shape of the plane (a = b = 0)"})
+            data["plane_u"] = ("shape_joint", np.asarray(p.u), {"units": "1", "long_name": "unit direction of a"})
+            data["plane_v"] = ("shape_joint", np.asarray(p.v), {"units": "1", "long_name": "unit direction of b"})
+            attrs.update({
+                "conventions": "shape(a, b) = plane_origin + a plane_u + b plane_v (rad); xi = A_P(a, b) (a_dot, "
+                               "b_dot) with A_P = A(shape) [plane_u plane_v]; curl = dA_Pb/da - dA_Pa/db",
+                "plane_kind": p.kind, "plane_label": p.label, "plane_json": json.dumps(p.describe())})
         return xr.Dataset(data, coords=coords, attrs=attrs)
 
     def to_netcdf(self, path: str) -> None:
@@ -146,11 +186,12 @@ class ConnectionField:
         """The field of a :meth:`to_dataset` dataset."""
         import json
 
-        return cls(axis=ds["alpha1"].values, connection=ds["connection"].values, curl=ds["curl"].values,
-                   bracket=ds["bracket"].values, nonlinearity=ds["nonlinearity"].values,
+        plane = ShapePlane.from_description(json.loads(ds.attrs["plane_json"])) if "plane_json" in ds.attrs else None
+        return cls(axis=ds["alpha1" if plane is None else "a"].values, connection=ds["connection"].values,
+                   curl=ds["curl"].values, bracket=ds["bracket"].values, nonlinearity=ds["nonlinearity"].values,
                    body_length=float(ds.attrs["body_length_m"]),
                    provenance=json.loads(ds.attrs.get("provenance_json", "{}")),
-                   frame_offset=ds["frame_offset"].values if "frame_offset" in ds else None)
+                   frame_offset=ds["frame_offset"].values if "frame_offset" in ds else None, plane=plane)
 
     def plot(self, kind: str = "height", ax=None, **kwargs):
         """Draw the field: ``kind="height"`` (the forward height function, BL/rad^2 x100;
@@ -280,40 +321,58 @@ class _BicubicSpline:
 PROGRESS_ROWS = 64
 
 
-def compute_field(body: Body, medium: Medium, grid: ShapeGrid, progress=None, **connection_kwargs) -> ConnectionField:
+def compute_field(body: Body, medium: Medium, grid: ShapeGrid, progress=None, *, plane: ShapePlane | None = None,
+                  **connection_kwargs) -> ConnectionField:
     """Connection, curl, bracket and nonlinearity of ``body`` in ``medium`` on ``grid``.
 
     ``progress(rows_done, rows)``, if given, is called as blocks of grid rows are done (the grid
     is then computed in blocks of :data:`PROGRESS_ROWS` rows; results agree with one call to the
     solver tolerance, the warm starts of the blocks' first rows being different).
+
+    ``plane``: the :class:`~swimkit.mechanics.planes.ShapePlane` the grid lies in (its
+    coordinates ``(a, b)``), needed for bodies of more than 2 joints; the field is that of the
+    restricted connection ``A [u v]`` (the nonlinearity is that of the full fit). Without it, or
+    with a two-joint body's own plane (joints 1, 2 through 0), the grid is ``(alpha_1, alpha_2)``.
     """
-    if body.n_joints != 2:
-        raise InputError(f"shape-space fields need a body with 2 joints, got {body.n_joints}")
+    if plane is None:
+        if body.n_joints != 2:
+            raise InputError(f"shape-space fields need a body with 2 joints, got {body.n_joints}; for more joints "
+                             "give a plane of shape space (swimkit.mechanics.planes)", "plane")
+    elif plane.n_joints != body.n_joints:
+        raise InputError(f"the plane lives in the shape space of {plane.n_joints} joints; the body has "
+                         f"{body.n_joints}", "plane")
     points = grid.points()
+    shapes = points if plane is None else plane.shape(points)
+    nj = body.n_joints
     if progress is None:
-        conn = local_connection(body, medium, points, **connection_kwargs)
+        conn = local_connection(body, medium, shapes, **connection_kwargs)
     else:
         n = points.shape[0]
-        A = np.empty(points.shape[:2] + (3, 2))
+        A = np.empty(points.shape[:2] + (3, nj))
         nonlin = np.empty(points.shape[:2])
         progress(0, n)
         for start in range(0, n, PROGRESS_ROWS):
             rows = slice(start, min(start + PROGRESS_ROWS, n))
-            part = local_connection(body, medium, points[rows], **connection_kwargs)
+            part = local_connection(body, medium, shapes[rows], **connection_kwargs)
             A[rows], nonlin[rows] = part.matrix, part.nonlinearity
             progress(rows.stop, n)
         conn = Connection(A, nonlin)
-    record = provenance(body=body, medium=medium, grid=grid, frame=body.frame, **connection_kwargs)
-    return field_from_connection(grid.axis, conn.matrix, conn.nonlinearity, body.body_length, record)
+    matrix = conn.matrix if plane is None else plane.restrict(conn.matrix)
+    if plane is not None and plane.is_joint_plane():
+        plane = None  # the body's own shape space: the field of old, stored as before
+    extra = {} if plane is None else {"plane": plane.describe()}
+    record = provenance(body=body, medium=medium, grid=grid, frame=body.frame, **extra, **connection_kwargs)
+    return field_from_connection(grid.axis, matrix, conn.nonlinearity, body.body_length, record, plane=plane)
 
 
 def field_from_connection(axis: np.ndarray, A: np.ndarray, nonlinearity: np.ndarray, body_length: float,
-                          record: dict, frame_offset: np.ndarray | None = None) -> ConnectionField:
-    """The :class:`ConnectionField` of a connection ``A`` (n, n, 3, 2) on the grid ``axis``: the
-    curl by second-order differences on the grid and the Lie bracket."""
+                          record: dict, frame_offset: np.ndarray | None = None,
+                          plane: ShapePlane | None = None) -> ConnectionField:
+    """The :class:`ConnectionField` of a connection ``A`` (n, n, 3, 2) on the grid ``axis`` (of
+    ``plane``, if given): the curl by second-order differences on the grid and the Lie bracket."""
     h = axis[1] - axis[0]
     dA2_d1 = np.gradient(A[..., :, 1], h, axis=0, edge_order=2)
     dA1_d2 = np.gradient(A[..., :, 0], h, axis=1, edge_order=2)
     return ConnectionField(axis=axis, connection=A, curl=dA2_d1 - dA1_d2, bracket=lie_bracket(A),
                            nonlinearity=nonlinearity, body_length=body_length, provenance=record,
-                           frame_offset=frame_offset)
+                           frame_offset=frame_offset, plane=plane)

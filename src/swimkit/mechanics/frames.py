@@ -153,7 +153,8 @@ def field_in_frame(field: ConnectionField, offset: np.ndarray, frame: str) -> Co
     A = transform_connection(field.connection, offset, dh)
     record = dict(field.provenance)
     record["parameters"] = {**record.get("parameters", {}), "frame": frame, "base_frame": field.frame}
-    return field_from_connection(field.axis, A, field.nonlinearity, field.body_length, record, frame_offset=offset)
+    return field_from_connection(field.axis, A, field.nonlinearity, field.body_length, record, frame_offset=offset,
+                                 plane=field.plane)
 
 
 def to_optimal_frame(field: ConnectionField) -> ConnectionField:
