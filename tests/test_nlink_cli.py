@@ -73,7 +73,18 @@ def test_three_link_serpenoid_half_wave_matches_the_circle(capsys):
 
 
 @pytest.mark.parametrize("argv,needles", [
-    (["field", "--links", "5", "--out", "f.nc"], ("--links 5", "field")),
+    (["field", "--links", "5", "--out", "f.nc"], ("--links 5", "field", "--plane")),
+    (["field", "--links", "5", "--plane", "2,2", "--out", "f.nc"], ("--plane 2,2", "differ")),
+    (["field", "--links", "5", "--plane", "1,5", "--out", "f.nc"], ("--plane", "1 to 4")),
+    (["field", "--links", "5", "--plane", "1,2", "--through", "10", "--out", "f.nc"], ("--through", "2 angle")),
+    (["field", "--plane", "1,2", "--through", "10", "--out", "f.nc"], ("--through", "0 angle")),
+    (["field", "--through", "10", "--out", "f.nc"], ("--through", "--plane I,J")),
+    (["field", "--links", "5", "--plane", "1,2", "--wave-number", "1", "--out", "f.nc"],
+     ("--wave-number", "--plane serpenoid")),
+    (["field", "--links", "5", "--plane", "serpenoid", "--wave-number", "2", "--out", "f.nc"],
+     ("--wave-number 2", "N_j/2")),
+    (["field", "--links", "5", "--plane", "serpenoid", "--frame", "optimal", "--out", "f.nc"], ("--frame optimal",)),
+    (["field", "--links", "5", "--plane", "1", "--out", "f.nc"], ("--plane", "I,J")),
     (["optimize", "--links", "4"], ("--links 4", "optimize")),
     (["simulate", "--links", "5"], ("--links 5", "--gait serpenoid")),
     (["simulate", "--wave-number", "2"], ("--wave-number",)),
@@ -89,3 +100,31 @@ def test_links_refusals(capsys, tmp_path, monkeypatch, argv, needles):
         code = e.code
     assert_one_line_error(capsys, code, *needles)
     assert not any(tmp_path.iterdir())
+
+
+def test_field_on_planes_of_a_five_link_body(tmp_path, capsys):
+    from swimkit.mechanics.fields import ConnectionField
+    from swimkit.mechanics.planes import coordinate_plane, serpenoid_plane
+
+    base = ["field", "--links", "5", "--medium", "viscous", "--elements", "3", "--grid", "9", "--range", "40",
+            "--json", "--quiet"]
+    assert main(base + ["--plane", "2,4", "--through", "20,-10", "--out", str(tmp_path / "c.nc")]) == 0
+    d = json.loads(capsys.readouterr().out)
+    plane = coordinate_plane(4, 2, 4, through=[math.radians(20.0), math.radians(-10.0)])
+    assert d["plane"] == plane.describe() and d["coordinates"] == ["a", "b"] and d["n_links"] == 5
+    fld = ConnectionField.from_netcdf(str(tmp_path / "c.nc"))
+    assert fld.plane == plane and fld.connection.shape == (9, 9, 3, 2)
+    np.testing.assert_allclose(np.degrees(fld.plane.origin), [20.0, 0.0, -10.0, 0.0], atol=1e-12)
+    assert main(base + ["--plane", "serpenoid", "--wave-number", "1", "--out", str(tmp_path / "s.nc"),
+                        "--plot", str(tmp_path / "s.png")]) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert d["plane"]["kind"] == "serpenoid" and d["plane"]["wave_number"] == 1.0
+    assert ConnectionField.from_netcdf(str(tmp_path / "s.nc")).plane == serpenoid_plane(4, 1.0)
+    assert (tmp_path / "s.png").stat().st_size > 10000
+    # 3 links: the default is the joint plane, stored as before (alpha1, alpha2); --plane 2,1 is a plane
+    assert main(["field", "--medium", "viscous", "--elements", "3", "--grid", "9", "--quiet", "--plane", "1,2",
+                 "--out", str(tmp_path / "j.nc")]) == 0
+    assert ConnectionField.from_netcdf(str(tmp_path / "j.nc")).plane is None
+    assert main(["field", "--medium", "viscous", "--elements", "3", "--grid", "9", "--quiet", "--plane", "2,1",
+                 "--out", str(tmp_path / "k.nc")]) == 0
+    assert ConnectionField.from_netcdf(str(tmp_path / "k.nc")).plane == coordinate_plane(2, 2, 1)

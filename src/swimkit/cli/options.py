@@ -38,8 +38,9 @@ DEFAULTS = {
 #: Gait families of ``--gait`` (:func:`add_gait`'s ``families``): the circle (3 links) and the
 #: serpenoid travelling wave (any number of links).
 GAIT_FAMILIES = ("circle", "serpenoid")
-#: Commands that take ``--links`` other than 3 (the others need 2 joints: a 2-D shape plane).
-LINKS_COMMANDS = ("simulate",)
+#: Commands that take ``--links`` other than 3 (the others need 2 joints: a 2-D shape plane):
+#: simulate with the serpenoid gait, field on a plane of shape space (``--plane``).
+LINKS_COMMANDS = ("simulate", "field")
 
 AMPLITUDE = types.number_in(0.0, 90.0, "deg")
 PERIOD = types.number_in(0.0, 1e6, "s")
@@ -85,7 +86,7 @@ def add_medium_body(p: argparse.ArgumentParser) -> None:
                         "an offset from the average frame; docs/geometric_mechanics.md) (default: average)")
     g.add_argument("--links", type=LINKS, default=None, metavar="N",
                    help=f"number of links, a count {_r(LINKS)} (default {DEFAULTS['links']}, the paper's robot: 2 "
-                        "joints); other than 3 only in simulate, with --gait serpenoid")
+                        "joints); other than 3 only in simulate, with --gait serpenoid, and in field, with --plane")
     g.add_argument("--link-length", type=LINK_LENGTH, default=None, metavar="M",
                    help=f"length of each link, {_r(LINK_LENGTH)} (default 0.10; body length BL = --links x this)")
     g.add_argument("--elements", type=ELEMENTS, default=None, metavar="N",
@@ -262,7 +263,8 @@ def gait_rules() -> list[Rule]:
 
 def links(args) -> int:
     """``--links`` (default 3); an :class:`InputError` naming the option for a command that needs 2
-    joints, or for the circle gait with other than 3 links."""
+    joints, and per command: simulate needs the serpenoid gait (the circle is a gait of 2 joints),
+    field a plane of shape space (``--plane``); ``--frame optimal`` needs 3 links."""
     n = value(args, "links")
     if n == 3:
         return n
@@ -270,8 +272,11 @@ def links(args) -> int:
     if command not in LINKS_COMMANDS:
         raise InputError(f"--links {n}: {command or 'this command'} needs 3 links (2 joints); other link counts "
                          f"only in {', '.join(LINKS_COMMANDS)}")
-    if value(args, "gait") != "serpenoid":
+    if command == "simulate" and value(args, "gait") != "serpenoid":
         raise InputError(f"--links {n} needs --gait serpenoid (the circle is a gait of 2 joints)")
+    if command == "field" and getattr(args, "plane", None) is None:
+        raise InputError(f"--links {n}: field draws a 2-D plane of the {n - 1}-joint shape space; give --plane I,J "
+                         f"(joints 1 to {n - 1}) or --plane serpenoid")
     if value(args, "frame") == "optimal":
         raise InputError(f"--frame optimal needs 3 links (a 2-D shape grid); got --links {n}")
     return n

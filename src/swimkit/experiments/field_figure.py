@@ -15,6 +15,8 @@ import numpy as np
 
 from ..mechanics.fields import ConnectionField, ShapeGrid, compute_field
 from ..mechanics.frames import to_optimal_frame
+from ..mechanics.planes import ShapePlane, serpenoid_radius
+from ..errors import InputError
 from ..validation import check_int, check_range
 from .swimmer import SwimmerConfig
 
@@ -26,6 +28,8 @@ DEFAULT_GRID = {"viscous": 101, "granular": 61}
 DEFAULT_RANGE_DEG = 90.0
 #: Amplitude of the paper's circular gait, drawn over the height function for orientation, deg.
 PAPER_CIRCLE_DEG = 60.0
+#: Amplitude of the serpenoid gait drawn over the height function of a serpenoid plane, deg.
+SERPENOID_GAIT_DEG = 30.0
 #: Colour limit of the forward height function in the plotted units (BL/rad^2 x 100), per medium:
 #: the symmetric scale runs from -limit to +limit whatever the grid or range, so two figures of one
 #: medium compare by colour (values beyond saturate; the colour bar shows arrows and states the
@@ -51,17 +55,26 @@ class FieldFigureConfig:
     grid : int or None
         Grid points per axis (``None``: :data:`DEFAULT_GRID` of the medium).
     range_deg : float
-        Half-width of the square shape grid, degrees.
+        Half-width of the square shape grid, degrees (in plane coordinates on a plane).
+    plane : ShapePlane or None
+        The plane of shape space the grid lies in (:mod:`swimkit.mechanics.planes`); needed for
+        bodies of other than 3 links; None: the joint plane of a 3-link body.
     """
 
     swimmer: SwimmerConfig = field(default_factory=SwimmerConfig)
     grid: int | None = None
     range_deg: float = DEFAULT_RANGE_DEG
+    plane: ShapePlane | None = None
 
     def __post_init__(self) -> None:
         if self.grid is not None:
             check_int("grid", self.grid, 3, 2001)
         check_range("range", self.range_deg, 0.0, 180.0, "deg", low_open=True)
+        if self.plane is None:
+            self.swimmer.require_two_joints("a field without a plane of shape space")
+        elif self.plane.n_joints != self.swimmer.n_joints:
+            raise InputError(f"the plane lives in the shape space of {self.plane.n_joints} joints; the body has "
+                             f"{self.swimmer.n_joints}", "plane")
 
     @property
     def grid_points(self) -> int:
@@ -85,8 +98,12 @@ class FieldFigureResult:
         deg = np.degrees(self.field.axis)
         imax = np.unravel_index(np.argmax(hx), hx.shape)
         imin = np.unravel_index(np.argmin(hx), hx.shape)
+        plane = self.field.plane
         return {
             "medium": self.config.swimmer.medium,
+            "n_links": self.config.swimmer.n_links,
+            "plane": None if plane is None else plane.describe(),
+            "coordinates": list(self.field.coordinate_names),
             "grid": self.config.grid_points,
             "range_deg": self.config.range_deg,
             "frame": self.config.swimmer.frame,
@@ -105,7 +122,7 @@ def run(config: FieldFigureConfig, progress=None) -> FieldFigureResult:
     rows)`` as blocks of grid rows are done, see :func:`~swimkit.mechanics.fields.compute_field`)."""
     body, medium = config.swimmer.build()
     t0 = time.perf_counter()
-    fld = compute_field(body, medium, config.shape_grid(), progress=progress)
+    fld = compute_field(body, medium, config.shape_grid(), progress=progress, plane=config.plane)
     if config.swimmer.frame == "optimal":  # the minimum-perturbation frame on this grid, offset stored in the field
         fld = to_optimal_frame(fld)
     return FieldFigureResult(config=config, field=fld, elapsed_s=time.perf_counter() - t0)
@@ -113,7 +130,28 @@ def run(config: FieldFigureConfig, progress=None) -> FieldFigureResult:
 
 def title(result: FieldFigureResult) -> str:
     """Figure title: what is drawn, and the medium, body and frame."""
-    return "local connection and forward height function of the rigid swimmer: " + result.config.swimmer.label()
+    plane = result.field.plane
+    where = "" if plane is None else f"\nplane of shape space: {plane.label}"
+    return "local connection and forward height function of the rigid swimmer: " + result.config.swimmer.label() + where
+
+
+def gait_overlay(result: FieldFigureResult) -> tuple[float | None, str]:
+    """Radius (rad, or None) and legend label of the circular gait drawn over the height function:
+    the paper's 60 deg circle on the joint plane, the 30 deg serpenoid gait on a serpenoid plane
+    where it is a circle; nothing on other planes or where it leaves the grid."""
+    plane, hi = result.field.plane, result.field.axis[-1]
+    if plane is None:
+        r, label = math.radians(PAPER_CIRCLE_DEG), f"circle {PAPER_CIRCLE_DEG:.0f} deg"
+    elif plane.kind == "serpenoid":
+        K = dict(plane.parameters)["wave_number"]
+        try:
+            r = serpenoid_radius(plane.n_joints, K, math.radians(SERPENOID_GAIT_DEG))
+        except InputError:  # an ellipse in its plane: not drawn
+            return None, ""
+        label = f"serpenoid A = {SERPENOID_GAIT_DEG:.0f} deg, K = {K:g} (radius {math.degrees(r):.1f} deg)"
+    else:
+        return None, ""
+    return (r, label) if r < hi else (None, "")
 
 
 def save_figure(result: FieldFigureResult, path: str | Path) -> Path:
@@ -121,9 +159,11 @@ def save_figure(result: FieldFigureResult, path: str | Path) -> Path:
     from ..plotting.fields import plot_field_figure, save
 
     medium = result.config.swimmer.medium
-    fig = plot_field_figure(result.field, title=title(result), gait_amplitude=math.radians(PAPER_CIRCLE_DEG)
-                            if math.radians(PAPER_CIRCLE_DEG) < result.field.axis[-1] else None,
-                            limit=HEIGHT_COLOUR_LIMIT.get(medium), limit_source=f"{medium} media")
+    radius, label = gait_overlay(result)
+    # the fixed colour scale is that of the paper's robot; a plane of another body spans its own data
+    limit = HEIGHT_COLOUR_LIMIT.get(medium) if result.field.plane is None else None
+    fig = plot_field_figure(result.field, title=title(result), gait_amplitude=radius, gait_label=label,
+                            limit=limit, limit_source=f"{medium} media")
     return save(fig, path)
 
 

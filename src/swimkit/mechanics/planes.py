@@ -194,7 +194,9 @@ def coordinate_plane(n_joints: int, i: int, j: int, through: Sequence[float] | N
 def serpenoid_modes(n_joints: int, wave_number: float) -> tuple[np.ndarray, np.ndarray]:
     """The serpenoid family's modes ``c_i = cos(2 pi K (i-1)/N_j)``, ``s_i = sin(...)``, i = 1..N_j."""
     phase = 2 * np.pi * wave_number * np.arange(n_joints) / n_joints
-    return np.cos(phase), np.sin(phase)
+    c, s = np.cos(phase), np.sin(phase)
+    # exact zeros where the phase is a multiple of pi/2 (cos(pi/2) = 6e-17 in floating point)
+    return np.where(np.abs(c) < 1e-14, 0.0, c), np.where(np.abs(s) < 1e-14, 0.0, s)
 
 
 def serpenoid_plane(n_joints: int, wave_number: float) -> ShapePlane:

@@ -11,11 +11,14 @@
   compare by colour; without a stated limit it spans a percentile of the data and says so.
 * :func:`plot_field_figure`: the four panels together.
 
-Axes are joint angles in degrees; the height function keeps its unit BL/rad^2 (as in the paper).
+Axes are joint angles in degrees (on a plane of shape space, the plane coordinates ``a`` and ``b``,
+named after the plane: :func:`axis_labels`); the height function keeps its unit BL/rad^2 (as in the
+paper).
 """
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 import numpy as np
@@ -36,13 +39,26 @@ def _axes(ax):
     return _new_axes(ax, figsize=(4.2, 4.0))
 
 
+def axis_labels(fld: ConnectionField) -> tuple[str, str]:
+    """Axis labels of the grid coordinates: the joint angles ``alpha_i`` (deg) of the joint plane or a
+    coordinate plane (there ``a`` and ``b`` are the joint angles themselves), else ``a: <name> (deg)``."""
+    if fld.plane is None:
+        return r"$\alpha_1$ (deg)", r"$\alpha_2$ (deg)"
+    out = []
+    for coord, name in zip("ab", fld.plane.axis_labels):
+        m = re.fullmatch(r"alpha_(\d+)", name)
+        out.append(rf"$\alpha_{{{m.group(1)}}}$ (deg)" if m else f"${coord}$: {name} (deg)")
+    return out[0], out[1]
+
+
 def _decorate(ax, fld: ConnectionField) -> None:
     lim = np.degrees(fld.axis[-1])
     ax.set_xlim(-lim, lim)
     ax.set_ylim(-lim, lim)
     ax.set_aspect("equal")
-    ax.set_xlabel(r"$\alpha_1$ (deg)")
-    ax.set_ylabel(r"$\alpha_2$ (deg)")
+    xlabel, ylabel = axis_labels(fld)
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
 
 
 def plot_connection(fld: ConnectionField, row: str = "x", ax=None, arrows: int = 17, color: str = "k"):
@@ -89,7 +105,7 @@ def key_length(magnitudes: np.ndarray) -> float:
 
 def plot_height(fld: ConnectionField, ax=None, quantity: str = "curl", scale: float = HEIGHT_SCALE,
                 colorbar: bool = True, gait_amplitude: float | None = None, clip_percentile: float = 99.5,
-                limit: float | None = None, limit_source: str = ""):
+                limit: float | None = None, limit_source: str = "", gait_label: str = ""):
     """Colour map of the forward (x) height function in BL/rad^2 times ``scale``.
 
     Parameters
@@ -97,7 +113,8 @@ def plot_height(fld: ConnectionField, ax=None, quantity: str = "curl", scale: fl
     quantity : {"curl", "total_curvature"}
         The paper's height function (curl) or the total curvature with the Lie bracket.
     gait_amplitude : float, optional
-        Radius (rad) of a circular gait to draw for orientation (dashed).
+        Radius (rad) of a circular gait to draw for orientation (dashed), named ``gait_label`` in
+        the legend (default ``"circle <radius> deg"``).
     limit : float, optional
         Colour limit in plotted units (BL/rad^2 x ``scale``): the scale is symmetric, -limit to
         +limit (e.g. the medium's
@@ -134,7 +151,8 @@ def plot_height(fld: ConnectionField, ax=None, quantity: str = "curl", scale: fl
     if gait_amplitude is not None:
         s = np.linspace(0, 2 * np.pi, 200)
         (line,) = ax.plot(np.degrees(gait_amplitude * np.cos(s)), np.degrees(gait_amplitude * np.sin(s)),
-                          "--", color="purple", lw=1.2, label=f"circle {np.degrees(gait_amplitude):.0f} deg")
+                          "--", color="purple", lw=1.2,
+                          label=gait_label or f"circle {np.degrees(gait_amplitude):.0f} deg")
         artists.append(line)
         ax.legend(handles=[line], loc="upper left", bbox_to_anchor=(0.0, -0.13), fontsize=7, frameon=False)
     _decorate(ax, fld)
@@ -151,14 +169,15 @@ def plot_height(fld: ConnectionField, ax=None, quantity: str = "curl", scale: fl
 
 
 def plot_field_figure(fld: ConnectionField, title: str | None = None, gait_amplitude: float | None = None,
-                      limit: float | None = None, limit_source: str = ""):
+                      limit: float | None = None, limit_source: str = "", gait_label: str = ""):
     """The Fig. 3 style figure: connection rows x, y, theta and the forward height function
-    (colour ``limit`` as in :func:`plot_height`)."""
+    (colour ``limit`` and the gait drawn as in :func:`plot_height`)."""
     fig = new_figure(figsize=(17, 4.8), layout="constrained")
     axes = fig.subplots(1, 4)
     for ax, row in zip(axes[:3], ROWS):
         plot_connection(fld, row, ax=ax)
-    plot_height(fld, ax=axes[3], gait_amplitude=gait_amplitude, limit=limit, limit_source=limit_source)
+    plot_height(fld, ax=axes[3], gait_amplitude=gait_amplitude, limit=limit, limit_source=limit_source,
+                gait_label=gait_label)
     if title:
         fig.suptitle(title, fontsize=11)
     return fig
