@@ -53,9 +53,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     g.add_argument("--through", type=angle_list, default=None, metavar="DEG,DEG,...",
                    help="with --plane I,J: the angles of the other N_j - 2 joints, in joint order, deg, each in "
                         "[-180, 180] (default all 0)")
-    g.add_argument("--wave-number", type=opt.WAVE_NUMBER, default=None, metavar="K",
-                   help=f"with --plane serpenoid: wave number K, {range_text(opt.WAVE_NUMBER)}, not a multiple of "
-                        f"N_j/2 (default {opt.DEFAULTS['wave_number']:g})")
+    opt.add_wave_number(g)
     opt.add_output(p, out="FILE.nc", out_required=True, out_help="netCDF output file (path, .nc)")
     p.add_argument("--plot", default=None, metavar="FILE.png",
                    help="also write the figure here (path; .png, .pdf or .svg)")

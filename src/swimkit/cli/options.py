@@ -162,15 +162,21 @@ def add_gait(p: argparse.ArgumentParser, amplitude_help: str = "", files: bool =
                         "joints): a closed loop sampled evenly in time, columns t_s, alpha1_deg, alpha2_deg (swimkit "
                         "explore exports it) (default: circle)")
     if "serpenoid" in families:
-        g.add_argument("--wave-number", type=WAVE_NUMBER, default=None, metavar="K",
-                       help=f"serpenoid only: wave number K (wavelengths over the N_j joints), {_r(WAVE_NUMBER)} "
-                            f"(default {DEFAULTS['wave_number']:g}: with 3 links the circle, up to phase)")
+        add_wave_number(g)
     g.add_argument("--amplitude", type=AMPLITUDE, default=None, metavar="DEG",
                    help=f"circle (or serpenoid) amplitude A, {_r(AMPLITUDE)} (default {DEFAULTS['amplitude']:g}, "
                         "the paper's)"
                         + amplitude_help)
     g.add_argument("--period", type=PERIOD, default=None, metavar="S",
                    help=f"gait period T, {_r(PERIOD)} (default {DEFAULTS['period']:g}, the paper's 0.1 Hz)")
+
+
+def add_wave_number(g) -> None:
+    """``--wave-number`` of the serpenoid family (simulate's gait, field's serpenoid plane)."""
+    g.add_argument("--wave-number", type=WAVE_NUMBER, default=None, metavar="K",
+                   help=f"serpenoid only (simulate: --gait serpenoid; field: --plane serpenoid): wave number K "
+                        f"(wavelengths over the N_j joints), {_r(WAVE_NUMBER)}, not a multiple of N_j/2 in field "
+                        f"(default {DEFAULTS['wave_number']:g}: with 3 links the circle, up to phase)")
 
 
 def add_run(p: argparse.ArgumentParser, cycles_help: str = "") -> None:
