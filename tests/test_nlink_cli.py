@@ -87,6 +87,8 @@ def test_three_link_serpenoid_half_wave_matches_the_circle(capsys):
     (["field", "--links", "5", "--plane", "1", "--out", "f.nc"], ("--plane", "I,J")),
     (["optimize", "--links", "4"], ("--links 4", "optimize")),
     (["simulate", "--links", "5"], ("--links 5", "--gait serpenoid")),
+    (["sweep", "--links", "5", "--G", "0:1:0.5", "--out", "d"], ("--links 5", "--gait serpenoid")),
+    (["sweep", "--wave-number", "1", "--G", "0:1:0.5", "--out", "d"], ("--wave-number", "--gait serpenoid")),
     (["simulate", "--wave-number", "2"], ("--wave-number",)),
     (["simulate", "--links", "13"], ("--links",)),
     (["simulate", "--links", "5", "--gait", "serpenoid", "--frame", "optimal"], ("--frame optimal",)),
@@ -128,3 +130,22 @@ def test_field_on_planes_of_a_five_link_body(tmp_path, capsys):
     assert main(["field", "--medium", "viscous", "--elements", "3", "--grid", "9", "--quiet", "--plane", "2,1",
                  "--out", str(tmp_path / "k.nc")]) == 0
     assert ConnectionField.from_netcdf(str(tmp_path / "k.nc")).plane == coordinate_plane(2, 2, 1)
+
+
+def test_sweep_of_a_four_link_serpenoid(tmp_path, capsys):
+    import csv
+
+    body = ["--links", "4", "--gait", "serpenoid", "--wave-number", "1", "--amplitude", "25", "--elements", "4"]
+    rigid = run_json(capsys, *body)["displacement_per_cycle_bl"]
+    assert main(["sweep", *body, "--compliance", "spring", "--stiffness", "0.5:10000.5:10000", "--cycles", "3",
+                 "--discard", "1", "--steps-per-cycle", "100", "--out", str(tmp_path), "--json", "--quiet"]) == 0
+    rows = json.loads(capsys.readouterr().out)["rows"]
+    assert [r["stiffness_n_m_per_rad"] for r in rows] == [0.5, 10000.5]
+    assert rows[1]["displacement_per_cycle_bl"] == pytest.approx(rigid, rel=3e-3)   # stiff springs: the rigid body (1e3 N m/rad: 0.3 % off)
+    np.testing.assert_allclose(rows[1]["emergent_amplitude_deg"], 25.0, atol=0.5)
+    assert abs(rows[0]["displacement_per_cycle_bl"] - rigid) > 0.1 * abs(rigid)   # soft ones: another gait
+    assert rows[0]["height_function_prediction_bl"] is None
+    with open(tmp_path / "sweep.csv") as fh:
+        header = next(csv.reader(fh))
+    assert [h for h in header if h.startswith("emergent_amplitude")] == [f"emergent_amplitude{j}_deg" for j in (1, 2, 3)]
+    assert (tmp_path / "sweep.png").stat().st_size > 10000

@@ -24,14 +24,14 @@ FILES = ("sweep.csv", "sweep.nc", "sweep.png")
 def add_arguments(p: argparse.ArgumentParser) -> None:
     opt.add_medium_body(p)
     opt.add_compliance(p, choices=("spring", "cable"), default=DEFAULT_COMPLIANCE, swept=True)
-    opt.add_gait(p)
+    opt.add_gait(p, families=opt.GAIT_FAMILIES)
     opt.add_run(p)
     opt.add_output(p, out_required=True)
 
 
 def check(args) -> None:
     """Refuse options that do not apply, and a sweep without its range."""
-    opt.refuse_inapplicable(args, opt.medium_rules() + opt.compliance_rules(DEFAULT_COMPLIANCE))
+    opt.refuse_inapplicable(args, opt.medium_rules() + opt.gait_rules() + opt.compliance_rules(DEFAULT_COMPLIANCE))
     kind = opt.compliance(args, DEFAULT_COMPLIANCE)
     if kind == "cable" and args.G is None:
         raise InputError("--G START:STOP:STEP is required with --compliance cable (e.g. --G 0:1.25:0.25)")

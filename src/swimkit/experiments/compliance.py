@@ -528,7 +528,7 @@ def markdown(result: CompliantRunResult) -> str:
         a = r["emergent_amplitude_deg"]
         lines.append(f"| {r['G']:g} | {r['displacement_per_cycle_bl']:.4f} | {r['displacement_per_cycle_std_bl']:.1e} | "
                      f"{r['height_function_prediction_bl']:.4f} | {r['total_curvature_prediction_bl']:.4f} | "
-                     f"{r['velocity_line_integral_prediction_bl']:.4f} | {a[0]:.1f}, {a[1]:.1f} |")
+                     f"{r['velocity_line_integral_prediction_bl']:.4f} | {', '.join(f'{x:.1f}' for x in a)} |")
     return "\n".join(lines)
 
 

@@ -103,9 +103,11 @@ def plot_displacement_vs_G(result, ax=None):
     axis_name, G = sweep_axis(result)
     artists = [ax.errorbar(G, result.displacement_mean, yerr=result.displacement_std, fmt="o-", color="tab:blue",
                            label="RFT simulation", ms=4)]
-    artists += ax.plot(G, result.curl_prediction, "s--", color="tab:red", label="height function (curl, linearised)",
-                       ms=4)
-    artists += ax.plot(G, result.total_curvature_prediction, "^:", color="tab:purple", label="total curvature", ms=4)
+    if np.any(np.isfinite(result.curl_prediction)):  # area integrals need a 2-D shape space (3 links)
+        artists += ax.plot(G, result.curl_prediction, "s--", color="tab:red",
+                           label="height function (curl, linearised)", ms=4)
+        artists += ax.plot(G, result.total_curvature_prediction, "^:", color="tab:purple", label="total curvature",
+                           ms=4)
     artists += ax.plot(G, result.velocity_prediction, "x:", color="tab:gray", label=r"line integral of exact $\xi$", ms=5)
     if getattr(result, "direction_aware_prediction", None) is not None:
         artists += ax.plot(G, result.direction_aware_prediction, "d-.", color="tab:green", label="direction-aware",
@@ -138,7 +140,8 @@ def cable_model(result):
 
 def _title(result, sep: str = "; ") -> str:
     cfg = result.config
-    return (f"commanded circle A = {cfg.amplitude_deg:g} deg through {cfg.compliance} joints{sep}"
+    gait = "circle" if cfg.gait == "circle" else f"serpenoid (K = {cfg.wave_number:g})"
+    return (f"commanded {gait} A = {cfg.amplitude_deg:g} deg through {cfg.compliance} joints{sep}"
             f"{cfg.swimmer.label()}")
 
 
