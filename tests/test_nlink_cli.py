@@ -43,8 +43,12 @@ def test_stiff_springs_and_the_rigid_cable_scheme_reproduce_the_rigid_five_link_
 def test_circle_and_optimal_frame_need_three_links():
     with pytest.raises(InputError, match="circle"):
         PrescribedConfig(swimmer=SW)
+    # the optimal frame lives on a 2-D shape grid: a field on a plane takes it, runs of 4 links do not
+    four = SwimmerConfig(n_links=4, frame="optimal", elements_per_link=2)
     with pytest.raises(InputError, match="optimal"):
-        SwimmerConfig(n_links=4, frame="optimal")
+        PrescribedConfig(swimmer=four, **GAIT)
+    with pytest.raises(InputError, match="optimal"):
+        CompliantRunConfig(swimmer=four, compliance="spring", stiffness=1.0, **GAIT)
     with pytest.raises(InputError, match="n_links"):
         SwimmerConfig(n_links=13)
 
@@ -83,7 +87,8 @@ def test_three_link_serpenoid_half_wave_matches_the_circle(capsys):
      ("--wave-number", "--plane serpenoid")),
     (["field", "--links", "5", "--plane", "serpenoid", "--wave-number", "2", "--out", "f.nc"],
      ("--wave-number 2", "N_j/2")),
-    (["field", "--links", "5", "--plane", "serpenoid", "--frame", "optimal", "--out", "f.nc"], ("--frame optimal",)),
+    (["sweep", "--links", "5", "--gait", "serpenoid", "--frame", "optimal", "--G", "0", "--out", "d"],
+     ("--frame optimal",)),
     (["field", "--links", "5", "--plane", "1", "--out", "f.nc"], ("--plane", "I,J")),
     (["optimize", "--links", "4"], ("--links 4", "optimize")),
     (["simulate", "--links", "5"], ("--links 5", "--gait serpenoid")),
@@ -123,6 +128,11 @@ def test_field_on_planes_of_a_five_link_body(tmp_path, capsys):
     assert d["plane"]["kind"] == "serpenoid" and d["plane"]["wave_number"] == 1.0
     assert ConnectionField.from_netcdf(str(tmp_path / "s.nc")).plane == serpenoid_plane(4, 1.0)
     assert (tmp_path / "s.png").stat().st_size > 10000
+    # the optimal frame of the plane's grid, its offset stored with the plane coordinates
+    assert main(base + ["--plane", "serpenoid", "--frame", "optimal", "--out", str(tmp_path / "o.nc")]) == 0
+    assert json.loads(capsys.readouterr().out)["frame"] == "optimal"
+    opt = ConnectionField.from_netcdf(str(tmp_path / "o.nc"))
+    assert opt.frame == "optimal" and opt.frame_offset.shape == (9, 9, 3) and opt.plane == serpenoid_plane(4, 0.5)
     # 3 links: the default is the joint plane, stored as before (alpha1, alpha2); --plane 2,1 is a plane
     assert main(["field", "--medium", "viscous", "--elements", "3", "--grid", "9", "--quiet", "--plane", "1,2",
                  "--out", str(tmp_path / "j.nc")]) == 0

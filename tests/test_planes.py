@@ -200,3 +200,37 @@ def test_plane_field_netcdf_round_trip(tmp_path):
 def test_bad_planes_raise_input_errors(make, match):
     with pytest.raises(InputError, match=match):
         make()
+
+
+@pytest.mark.parametrize("plane_name", ["serpenoid K = 1", "coordinate (1, 3) through 17, -11 deg"])
+def test_optimal_frame_on_a_plane_leaves_exact_displacement_unchanged(plane_name):
+    # The optimal frame of a plane: the two least-squares solves on the plane's (a, b) grid. Integrating
+    # xi' = A'_P (a_dot, b_dot) exactly on SE(2) gives the base frame's exact net motion seen from the
+    # optimal frame at the start shape (conjugate by h(a0, b0)): same rotation, same distance.
+    from swimkit.mechanics.displacement import integrate_magnus, magnus_step_velocities
+    from swimkit.mechanics.frames import conjugate, offset_at, to_optimal_frame
+
+    plane, make = _loops()[plane_name]
+    gait = make(math.radians(30.0))
+    loop = ProjectedGait(gait, plane)
+    reach = float(np.max(np.abs(loop.sample(64)[1])))
+    fld = compute_field(FIVE, VISCOUS, ShapeGrid(41, 1.15 * reach), plane=plane)
+    opt = to_optimal_frame(fld)
+    assert opt.plane == plane and opt.frame == "optimal"
+    base = exact_motion(FIVE, VISCOUS, gait, 256)[0][-1]
+    tg, h = magnus_step_velocities(loop, 256)
+    A = opt.connection_interpolator()(loop.shape(tg))
+    pose = integrate_magnus(np.einsum("...kj,...j->...k", A, loop.velocity(tg)), h)[-1]
+    expected = conjugate(base, offset_at(opt, loop.shape(np.zeros(1))[0]))
+    assert pose[0] == pytest.approx(expected[0], rel=2e-3)
+    assert pose[1] == pytest.approx(expected[1], abs=2e-3 * abs(expected[0]))
+    assert pose[2] == pytest.approx(base[2], abs=1e-5 + 2e-3 * abs(base[2]))
+    assert math.hypot(pose[0], pose[1]) == pytest.approx(math.hypot(base[0], base[1]), rel=2e-3)
+    # and it cuts the curl's error against the exact motion, 3.5 % to 14 % in the average frame (the
+    # bracket, above), to below 0.1 % (measured 0.01 % to 0.04 % at 30 deg)
+    err_avg = abs(area_integral(fld.interpolator("curl"), loop)[0] / base[0] - 1)
+    err_opt = abs(area_integral(opt.interpolator("curl"), loop)[0] / expected[0] - 1)
+    assert err_opt < 1e-3 and err_opt < err_avg / 10
+    # the optimal frame makes the connection smaller in L2 on the grid (rows x, y, theta)
+    rms = lambda A: np.sqrt(np.mean(A ** 2, axis=(0, 1, 3)))  # noqa: E731
+    assert np.all(rms(opt.connection) < rms(fld.connection))

@@ -270,7 +270,8 @@ def gait_rules() -> list[Rule]:
 def links(args) -> int:
     """``--links`` (default 3); an :class:`InputError` naming the option for a command that needs 2
     joints, and per command: simulate and sweep need the serpenoid gait (the circle is a gait of 2 joints),
-    field a plane of shape space (``--plane``); ``--frame optimal`` needs 3 links."""
+    field a plane of shape space (``--plane``); ``--frame optimal`` needs 3 links except in field
+    (the optimal frame of the plane's grid)."""
     n = value(args, "links")
     if n == 3:
         return n
@@ -283,8 +284,9 @@ def links(args) -> int:
     if command == "field" and getattr(args, "plane", None) is None:
         raise InputError(f"--links {n}: field draws a 2-D plane of the {n - 1}-joint shape space; give --plane I,J "
                          f"(joints 1 to {n - 1}) or --plane serpenoid")
-    if value(args, "frame") == "optimal":
-        raise InputError(f"--frame optimal needs 3 links (a 2-D shape grid); got --links {n}")
+    if value(args, "frame") == "optimal" and command != "field":
+        raise InputError(f"--frame optimal needs 3 links (a 2-D shape grid); got --links {n} (field takes it on a "
+                         "plane)")
     return n
 
 

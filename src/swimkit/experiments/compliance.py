@@ -120,6 +120,7 @@ class CompliantRunConfig:
         if self.mass_kg is not None:
             check_positive("mass", self.mass_kg, "kg")
         self.command()  # checks the gait family against the body's joints
+        self.swimmer.require_grid_frame("a compliant run")
         if self.compliance not in COMPLIANCE:
             raise InputError(f"compliance must be one of {COMPLIANCE}, got {self.compliance!r}")
         if len(self.G_values) == 0:

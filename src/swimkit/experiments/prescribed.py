@@ -142,6 +142,7 @@ class PrescribedConfig:
         if self.gait == "circle" and self.swimmer.n_links != 3:
             raise InputError(f"the circle gait needs 3 links (2 joints); got n_links = {self.swimmer.n_links} "
                              "(use the serpenoid gait)", ("gait", "n_links"))
+        self.swimmer.require_grid_frame("a prescribed run")
         check_range("wave_number", self.wave_number, -100.0, 100.0, "dimensionless")
         check_range("amplitude", self.amplitude_deg, 0.0, 120.0, "deg", low_open=True)
         check_range("period", self.period_s, 0.0, 1e6, "s", low_open=True)

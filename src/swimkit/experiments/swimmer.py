@@ -54,8 +54,11 @@ class SwimmerConfig:
         names ``C_S, C_F, gamma0, C_L, v0`` (SI, gamma0 in rad), e.g. from a calibrated preset
         file (``--preset``).
     n_links : int
-        Number of links, 2 to 12 (default 3, the paper's robot: 2 joints). Fields, frames other than
-        average and middle, and the optimiser need exactly 3 links (2 joints).
+        Number of links, 2 to 12 (default 3, the paper's robot: 2 joints). The optimiser needs
+        exactly 3 links (2 joints); fields of more joints need a plane of shape space, and so does
+        the optimal frame (a field's grid: the runs of :mod:`~swimkit.experiments.prescribed` and
+        :mod:`~swimkit.experiments.compliance` refuse it for other than 3 links,
+        :meth:`require_grid_frame`).
     """
 
     medium: str = "viscous"
@@ -71,9 +74,6 @@ class SwimmerConfig:
 
     def __post_init__(self) -> None:
         check_int("n_links", self.n_links, MIN_LINKS, MAX_LINKS)
-        if self.n_links != 3 and self.frame == "optimal":
-            raise InputError(f"frame 'optimal' needs 3 links (2 joints, a 2-D shape grid); got n_links = {self.n_links}",
-                             ("frame", "n_links"))
         if self.granular:
             if self.medium != "granular":
                 raise InputError("granular coefficients (of a preset file) apply only to medium 'granular'",
@@ -100,6 +100,13 @@ class SwimmerConfig:
     def n_joints(self) -> int:
         """Number of joints, ``n_links - 1``."""
         return self.n_links - 1
+
+    def require_grid_frame(self, what: str) -> None:
+        """An :class:`InputError` naming ``what`` for frame ``"optimal"`` with other than 3 links:
+        the optimal frame lives on a 2-D shape grid, which only a field on a plane gives then."""
+        if self.frame == "optimal" and self.n_links != 3:
+            raise InputError(f"frame 'optimal' needs 3 links (2 joints, a 2-D shape grid) in {what}; got n_links = "
+                             f"{self.n_links} (a field on a plane of shape space takes it)", ("frame", "n_links"))
 
     def require_two_joints(self, what: str) -> None:
         """An :class:`InputError` naming ``what`` unless the body has 3 links (2 joints)."""
