@@ -78,7 +78,7 @@ def test_three_link_serpenoid_half_wave_matches_the_circle(capsys):
 
 @pytest.mark.parametrize("argv,needles", [
     (["field", "--links", "5", "--out", "f.nc"], ("--links 5", "field", "--plane")),
-    (["field", "--links", "5", "--plane", "2,2", "--out", "f.nc"], ("--plane 2,2", "differ")),
+    (["field", "--links", "5", "--plane", "2,2", "--out", "f.nc"], ("--plane (2, 2)", "differ")),
     (["field", "--links", "5", "--plane", "1,5", "--out", "f.nc"], ("--plane", "1 to 4")),
     (["field", "--links", "5", "--plane", "1,2", "--through", "10", "--out", "f.nc"], ("--through", "2 angle")),
     (["field", "--plane", "1,2", "--through", "10", "--out", "f.nc"], ("--through", "0 angle")),

@@ -69,7 +69,7 @@ def test_serpenoid_plane_of_other_wave_numbers_holds_the_gait_as_an_ellipse():
     np.testing.assert_allclose(plane.distance(gait.sample(50)[1]), 0.0, atol=1e-14)
     rho = np.linalg.norm(ProjectedGait(gait, plane).sample(50)[1], axis=1)
     assert rho.max() - rho.min() > 0.01            # not a circle
-    with pytest.raises(InputError, match="wave-number"):
+    with pytest.raises(InputError, match="wave_number"):
         serpenoid_radius(4, 0.7, 0.3)
 
 
@@ -188,9 +188,9 @@ def test_plane_field_netcdf_round_trip(tmp_path):
     (lambda: coordinate_plane(2, 1, 2, through=[0.1]), "through"),
     (lambda: coordinate_plane(4, 1, 2, through=[0.1, 4.0]), "through"),
     (lambda: coordinate_plane(1, 1, 2), "at least 2 joints"),
-    (lambda: serpenoid_plane(4, 2.0), "wave-number"),      # K = N_j/2: a standing wave
-    (lambda: serpenoid_plane(4, 0.0), "wave-number"),
-    (lambda: serpenoid_plane(3, 1.5), "wave-number"),
+    (lambda: serpenoid_plane(4, 2.0), "wave_number"),      # K = N_j/2: a standing wave
+    (lambda: serpenoid_plane(4, 0.0), "wave_number"),
+    (lambda: serpenoid_plane(3, 1.5), "wave_number"),
     (lambda: ShapePlane((0.0, 0.0), (1.0, 0.0), (1.0, 0.0)), "orthonormal"),
     (lambda: ShapePlane((0.0, 0.0), (1.0, 0.0), (0.0, 1.0, 0.0)), "one length"),
     (lambda: compute_field(FIVE, VISCOUS, ShapeGrid(3, 0.5)), "2 joints"),

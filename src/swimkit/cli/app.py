@@ -71,7 +71,7 @@ PARAMETER_FLAGS = {
     "area_method": "--area-method", "amplitude": "--amplitude", "period": "--period", "cycles": "--cycles",
     "markers": "--markers", "vertical_axis": "--vertical-axis", "max_gap": "--max-gap", "start": "--start",
     "noise_mm": "--noise-mm", "dropouts": "--dropouts", "frame_rate": "--frame-rate", "fit": "--fit",
-    "force": "--force",
+    "force": "--force", "plane_joints": "--plane", "through": "--through", "wave_number": "--wave-number",
 }
 
 

@@ -149,7 +149,8 @@ class ShapePlane:
 
 def _check_joints(n_joints) -> int:
     if isinstance(n_joints, bool) or not isinstance(n_joints, (int, np.integer)) or n_joints < 2:
-        raise InputError(f"a plane of shape space needs at least 2 joints (--links >= 3), got {n_joints!r}", "links")
+        raise InputError(f"a plane of shape space needs a body of at least 2 joints (3 links), got n_joints = "
+                         f"{n_joints!r}", "n_joints")
     return int(n_joints)
 
 
@@ -167,18 +168,19 @@ def coordinate_plane(n_joints: int, i: int, j: int, through: Sequence[float] | N
         Angles (rad) at which the other ``N_j - 2`` joints are held, in joint order (default 0).
     """
     n = _check_joints(n_joints)
-    for name, k in (("first", i), ("second", j)):
+    for k in (i, j):
         if isinstance(k, bool) or not isinstance(k, (int, np.integer)) or not 1 <= k <= n:
-            raise InputError(f"--plane: the {name} joint must be a joint number 1 to {n} (N_j = {n}), got {k!r}", "plane")
+            raise InputError(f"plane_joints must be two joint numbers 1 to {n} (N_j = {n}), got ({i!r}, {j!r})",
+                             "plane_joints")
     if i == j:
-        raise InputError(f"--plane {i},{j}: the two joints must differ", "plane")
+        raise InputError(f"plane_joints ({i}, {j}): the two joints must differ", "plane_joints")
     others = [k for k in range(1, n + 1) if k not in (i, j)]
     held = np.zeros(len(others)) if through is None else np.asarray(through, float).ravel()
     if held.size != len(others):
-        raise InputError(f"--through: {len(others)} angle(s) for the held joints {others} of a {n}-joint body "
-                         f"needed, got {held.size}", "through")
+        raise InputError(f"through needs {len(others)} angle(s), for the held joints {others} of a {n}-joint body, "
+                         f"got {held.size}", "through")
     if not np.all(np.isfinite(held)) or np.any(np.abs(held) > np.pi):
-        raise InputError(f"--through: angles must be finite and within +-180 deg, got {np.degrees(held).tolist()} deg",
+        raise InputError(f"through angles must be finite and within +-180 deg, got {np.degrees(held).tolist()} deg",
                          "through")
     origin = np.zeros(n)
     origin[[k - 1 for k in others]] = held
@@ -202,17 +204,17 @@ def serpenoid_modes(n_joints: int, wave_number: float) -> tuple[np.ndarray, np.n
 def serpenoid_plane(n_joints: int, wave_number: float) -> ShapePlane:
     """The plane through 0 spanned by the serpenoid modes of wave number ``K`` (module docstring):
     ``u = c/|c|``, ``v`` the unit part of ``s`` orthogonal to ``u``. An :class:`InputError` naming
-    ``--wave-number`` when ``s`` vanishes or is parallel to ``c`` (``K`` a multiple of ``N_j / 2``,
+    ``wave_number`` when ``s`` vanishes or is parallel to ``c`` (``K`` a multiple of ``N_j / 2``,
     a standing wave, whose loop encloses no area)."""
     n = _check_joints(n_joints)
     K = float(wave_number)
     if not math.isfinite(K):
-        raise InputError(f"--wave-number must be finite, got {wave_number!r}", "wave_number")
+        raise InputError(f"wave_number must be finite, got {wave_number!r}", "wave_number")
     c, s = serpenoid_modes(n, K)
     u = c / np.linalg.norm(c)  # c_1 = 1: never zero
     s_perp = s - (s @ u) * u
     if np.linalg.norm(s_perp) <= DEGENERATE * max(np.linalg.norm(s), 1.0):
-        raise InputError(f"--wave-number {K:g}: the serpenoid modes of a {n}-joint body are parallel (K is a "
+        raise InputError(f"wave_number {K:g}: the serpenoid modes of a {n}-joint body are parallel (K is a "
                          f"multiple of N_j/2 = {n / 2:g}: a standing wave, no plane); choose another K", "wave_number")
     v = s_perp / np.linalg.norm(s_perp)
     return ShapePlane(tuple(np.zeros(n)), tuple(u), tuple(v), "serpenoid", f"serpenoid modes, K = {K:g}",
@@ -226,7 +228,7 @@ def serpenoid_radius(n_joints: int, wave_number: float, amplitude: float) -> flo
     n = _check_joints(n_joints)
     twice = 2.0 * float(wave_number)
     if abs(twice - round(twice)) > 1e-12 or round(twice) % n == 0:
-        raise InputError(f"--wave-number {wave_number:g}: the serpenoid gait of {n} joints is a circle in its plane only "
+        raise InputError(f"wave_number {wave_number:g}: the serpenoid gait of {n} joints is a circle in its plane only "
                          f"for 2K an integer that is not a multiple of N_j = {n}", "wave_number")
     return float(amplitude) * math.sqrt(n / 2.0)
 
