@@ -31,7 +31,7 @@ from . import types
 DEFAULTS = {
     "medium": "granular", "frame": "average", "links": 3, "link_length": 0.10, "elements": 12,
     "gait": "circle", "amplitude": 60.0, "period": 10.0,
-    "G": 0.5, "slack_ratio": 1.5, "joint_limit": 75.0,
+    "G": 0.5, "slack_ratio": 1.7, "joint_limit": 75.0,
     "cycles": 7, "discard": 2, "steps_per_cycle": 200, "prediction_grid": 41, "wave_number": 0.5,
 }
 
@@ -39,8 +39,8 @@ DEFAULTS = {
 #: serpenoid travelling wave (any number of links).
 GAIT_FAMILIES = ("circle", "serpenoid")
 #: Commands that take ``--links`` other than 3 (the others need 2 joints: a 2-D shape plane):
-#: simulate and sweep with the serpenoid gait, field on a plane of shape space (``--plane``).
-LINKS_COMMANDS = ("simulate", "sweep", "field")
+#: simulate and sweep with the serpenoid gait, optimize, field on a plane of shape space (``--plane``).
+LINKS_COMMANDS = ("simulate", "sweep", "optimize", "field")
 
 AMPLITUDE = types.number_in(0.0, 90.0, "deg")
 PERIOD = types.number_in(0.0, 1e6, "s")
@@ -86,7 +86,8 @@ def add_medium_body(p: argparse.ArgumentParser) -> None:
                         "an offset from the average frame; docs/geometric_mechanics.md) (default: average)")
     g.add_argument("--links", type=LINKS, default=None, metavar="N",
                    help=f"number of links, a count {_r(LINKS)} (default {DEFAULTS['links']}, the paper's robot: 2 "
-                        "joints); other than 3 only in simulate and sweep, with --gait serpenoid, and in field, with --plane")
+                        "joints); other than 3 only in simulate and sweep (with --gait serpenoid), optimize, and "
+                        "field (with --plane)")
     g.add_argument("--link-length", type=LINK_LENGTH, default=None, metavar="M",
                    help=f"length of each link, {_r(LINK_LENGTH)} (default 0.10; body length BL = --links x this)")
     g.add_argument("--elements", type=ELEMENTS, default=None, metavar="N",
@@ -118,7 +119,7 @@ def add_compliance(p: argparse.ArgumentParser, choices=("rigid", "spring", "cabl
                             "medium's torque scale: (C_S + C_F) L^2 for granular media, c_perp v L^2 for "
                             "viscous media at the command's peak speed v)")
     g.add_argument("--k-skin", type=NONNEG_STIFFNESS, default=None, metavar="NM_PER_RAD",
-                   help=f"cable only: skin stiffness, {_r(NONNEG_STIFFNESS)} (default 0.05 tau_ref)")
+                   help=f"cable only: skin stiffness, {_r(NONNEG_STIFFNESS)} (default 0.4 tau_ref)")
     g.add_argument("--k-cable", type=STIFFNESS, default=None, metavar="NM_PER_RAD",
                    help=f"cable only: stiffness of a taut cable, {_r(STIFFNESS)} (default 50 tau_ref)")
     g.add_argument("--slack-ratio", type=types.slack_ratio, default=None, metavar="C",
