@@ -351,7 +351,7 @@ def chain_optimum(body, medium, problem: EmergentProblem) -> tuple[ChainOptimum,
     serpenoid scan's best stands for stage 1, there are no first-order figures, circle, square nor
     field (None / NaN)."""
     if problem.objective != "displacement":
-        raise InputError("the N-link optimiser maximises the displacement; --objective efficiency needs 3 links",
+        raise InputError("objective efficiency needs 3 links (the N-link optimiser maximises the displacement)",
                          "objective")
     chain = optimize_chain_gait(body, medium, ChainProblem(joint_limit=problem.joint_limit, order=problem.order,
                                                            period=problem.period))
