@@ -172,7 +172,8 @@ def plot_field_figure(fld: ConnectionField, title: str | None = None, gait_ampli
                       limit: float | None = None, limit_source: str = "", gait_label: str = ""):
     """The Fig. 3 style figure: connection rows x, y, theta and the forward height function
     (colour ``limit`` and the gait drawn as in :func:`plot_height`)."""
-    fig = new_figure(figsize=(17, 4.8), layout="constrained")
+    lines = (title or "").count("\n")  # room for a title of more lines and the gait's legend below the axes
+    fig = new_figure(figsize=(17, 4.8 + 0.35 * lines), layout="constrained")
     axes = fig.subplots(1, 4)
     for ax, row in zip(axes[:3], ROWS):
         plot_connection(fld, row, ax=ax)
