@@ -49,6 +49,10 @@ def test_circle_and_optimal_frame_need_three_links():
         PrescribedConfig(swimmer=four, **GAIT)
     with pytest.raises(InputError, match="optimal"):
         CompliantRunConfig(swimmer=four, compliance="spring", stiffness=1.0, **GAIT)
+    from swimkit.experiments.optimize_run import OptimizeConfig
+
+    with pytest.raises(InputError, match="optimal"):
+        OptimizeConfig(swimmer=four)
     with pytest.raises(InputError, match="n_links"):
         SwimmerConfig(n_links=13)
 

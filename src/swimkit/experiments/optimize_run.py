@@ -95,6 +95,7 @@ class OptimizeConfig:
         if self.compliance not in COMPLIANCE:
             raise InputError(f"compliance must be one of {COMPLIANCE}, got {self.compliance!r}", "compliance")
         check_nonnegative("G", self.G)
+        self.swimmer.require_grid_frame("the optimiser")
         check_range("polish_below", self.polish_below, 0.0, 1.0, "", low_open=True)
         check_int("polish_iterations", self.polish_iterations, 1, 1000)
         check_positive("polish_max_rms_deg", self.polish_max_rms_deg, "deg")
