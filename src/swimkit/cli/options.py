@@ -38,8 +38,9 @@ DEFAULTS = {
 #: Gait families of ``--gait`` (:func:`add_gait`'s ``families``): the circle (3 links) and the
 #: serpenoid travelling wave (any number of links).
 GAIT_FAMILIES = ("circle", "serpenoid")
-#: Commands that take ``--links`` other than 3 (the others need 2 joints: a 2-D shape plane).
-LINKS_COMMANDS = ("simulate", "optimize")
+#: Commands that take ``--links`` other than 3 (the others need 2 joints: a 2-D shape plane):
+#: simulate and sweep with the serpenoid gait, optimize, field on a plane of shape space (``--plane``).
+LINKS_COMMANDS = ("simulate", "sweep", "optimize", "field")
 
 AMPLITUDE = types.number_in(0.0, 90.0, "deg")
 PERIOD = types.number_in(0.0, 1e6, "s")
@@ -85,7 +86,8 @@ def add_medium_body(p: argparse.ArgumentParser) -> None:
                         "an offset from the average frame; docs/geometric_mechanics.md) (default: average)")
     g.add_argument("--links", type=LINKS, default=None, metavar="N",
                    help=f"number of links, a count {_r(LINKS)} (default {DEFAULTS['links']}, the paper's robot: 2 "
-                        "joints); other than 3 only in simulate (with --gait serpenoid) and optimize")
+                        "joints); other than 3 only in simulate and sweep (with --gait serpenoid), optimize, and "
+                        "field (with --plane)")
     g.add_argument("--link-length", type=LINK_LENGTH, default=None, metavar="M",
                    help=f"length of each link, {_r(LINK_LENGTH)} (default 0.10; body length BL = --links x this)")
     g.add_argument("--elements", type=ELEMENTS, default=None, metavar="N",
@@ -156,20 +158,26 @@ def add_gait(p: argparse.ArgumentParser, amplitude_help: str = "", files: bool =
     g.add_argument("--gait", type=gait_choice(tuple(families), files), default=None,
                    metavar="circle|serpenoid|FILE.csv",
                    help="commanded gait; circle: psi1 = A cos(2 pi t/T), psi2 = A sin(2 pi t/T) (3 links); "
-                        "serpenoid (simulate only): psi_i = A sin(2 pi t/T - 2 pi K (i-1)/N_j), joint 1 nearest the "
+                        "serpenoid (simulate and sweep): psi_i = A sin(2 pi t/T - 2 pi K (i-1)/N_j), joint 1 nearest the "
                         "head, a wave from head to tail for K > 0 (any --links); FILE.csv (simulate with rigid "
                         "joints): a closed loop sampled evenly in time, columns t_s, alpha1_deg, alpha2_deg (swimkit "
                         "explore exports it) (default: circle)")
     if "serpenoid" in families:
-        g.add_argument("--wave-number", type=WAVE_NUMBER, default=None, metavar="K",
-                       help=f"serpenoid only: wave number K (wavelengths over the N_j joints), {_r(WAVE_NUMBER)} "
-                            f"(default {DEFAULTS['wave_number']:g}: with 3 links the circle, up to phase)")
+        add_wave_number(g)
     g.add_argument("--amplitude", type=AMPLITUDE, default=None, metavar="DEG",
                    help=f"circle (or serpenoid) amplitude A, {_r(AMPLITUDE)} (default {DEFAULTS['amplitude']:g}, "
                         "the paper's)"
                         + amplitude_help)
     g.add_argument("--period", type=PERIOD, default=None, metavar="S",
                    help=f"gait period T, {_r(PERIOD)} (default {DEFAULTS['period']:g}, the paper's 0.1 Hz)")
+
+
+def add_wave_number(g) -> None:
+    """``--wave-number`` of the serpenoid family (simulate's gait, field's serpenoid plane)."""
+    g.add_argument("--wave-number", type=WAVE_NUMBER, default=None, metavar="K",
+                   help=f"serpenoid only (simulate: --gait serpenoid; field: --plane serpenoid): wave number K "
+                        f"(wavelengths over the N_j joints), {_r(WAVE_NUMBER)}, not a multiple of N_j/2 in field "
+                        f"(default {DEFAULTS['wave_number']:g}: with 3 links the circle, up to phase)")
 
 
 def add_run(p: argparse.ArgumentParser, cycles_help: str = "") -> None:
@@ -262,7 +270,9 @@ def gait_rules() -> list[Rule]:
 
 def links(args) -> int:
     """``--links`` (default 3); an :class:`InputError` naming the option for a command that needs 2
-    joints, or for the circle gait with other than 3 links."""
+    joints, and per command: simulate and sweep need the serpenoid gait (the circle is a gait of 2 joints),
+    field a plane of shape space (``--plane``); ``--frame optimal`` needs 3 links except in field
+    (the optimal frame of the plane's grid)."""
     n = value(args, "links")
     if n == 3:
         return n
@@ -270,10 +280,14 @@ def links(args) -> int:
     if command not in LINKS_COMMANDS:
         raise InputError(f"--links {n}: {command or 'this command'} needs 3 links (2 joints); other link counts "
                          f"only in {', '.join(LINKS_COMMANDS)}")
-    if command == "simulate" and value(args, "gait") != "serpenoid":
+    if command in ("simulate", "sweep") and value(args, "gait") != "serpenoid":
         raise InputError(f"--links {n} needs --gait serpenoid (the circle is a gait of 2 joints)")
-    if value(args, "frame") == "optimal":
-        raise InputError(f"--frame optimal needs 3 links (a 2-D shape grid); got --links {n}")
+    if command == "field" and getattr(args, "plane", None) is None:
+        raise InputError(f"--links {n}: field draws a 2-D plane of the {n - 1}-joint shape space; give --plane I,J "
+                         f"(joints 1 to {n - 1}) or --plane serpenoid")
+    if value(args, "frame") == "optimal" and command != "field":
+        raise InputError(f"--frame optimal needs 3 links (a 2-D shape grid); got --links {n} (field takes it on a "
+                         "plane)")
     return n
 
 

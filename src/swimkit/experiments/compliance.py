@@ -121,6 +121,7 @@ class CompliantRunConfig:
         if self.mass_kg is not None:
             check_positive("mass", self.mass_kg, "kg")
         self.command()  # checks the gait family against the body's joints
+        self.swimmer.require_grid_frame("a compliant run")
         if self.compliance not in COMPLIANCE:
             raise InputError(f"compliance must be one of {COMPLIANCE}, got {self.compliance!r}")
         if len(self.G_values) == 0:
@@ -529,7 +530,7 @@ def markdown(result: CompliantRunResult) -> str:
         a = r["emergent_amplitude_deg"]
         lines.append(f"| {r['G']:g} | {r['displacement_per_cycle_bl']:.4f} | {r['displacement_per_cycle_std_bl']:.1e} | "
                      f"{r['height_function_prediction_bl']:.4f} | {r['total_curvature_prediction_bl']:.4f} | "
-                     f"{r['velocity_line_integral_prediction_bl']:.4f} | {a[0]:.1f}, {a[1]:.1f} |")
+                     f"{r['velocity_line_integral_prediction_bl']:.4f} | {', '.join(f'{x:.1f}' for x in a)} |")
     return "\n".join(lines)
 
 

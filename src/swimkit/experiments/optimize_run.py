@@ -95,6 +95,7 @@ class OptimizeConfig:
         if self.compliance not in COMPLIANCE:
             raise InputError(f"compliance must be one of {COMPLIANCE}, got {self.compliance!r}", "compliance")
         check_nonnegative("G", self.G)
+        self.swimmer.require_grid_frame("the optimiser")
         check_range("polish_below", self.polish_below, 0.0, 1.0, "", low_open=True)
         check_int("polish_iterations", self.polish_iterations, 1, 1000)
         check_positive("polish_max_rms_deg", self.polish_max_rms_deg, "deg")
@@ -351,7 +352,7 @@ def chain_optimum(body, medium, problem: EmergentProblem) -> tuple[ChainOptimum,
     serpenoid scan's best stands for stage 1, there are no first-order figures, circle, square nor
     field (None / NaN)."""
     if problem.objective != "displacement":
-        raise InputError("the N-link optimiser maximises the displacement; --objective efficiency needs 3 links",
+        raise InputError("objective efficiency needs 3 links (the N-link optimiser maximises the displacement)",
                          "objective")
     chain = optimize_chain_gait(body, medium, ChainProblem(joint_limit=problem.joint_limit, order=problem.order,
                                                            period=problem.period))
