@@ -52,7 +52,7 @@ def test_simulate_cable_json_keys_and_values(capsys):
     assert p["medium"] == "granular" and p["compliance"] == "cable" and p["G"] == [0.5]
     assert p["amplitude_deg"] == 60 and p["period_s"] == 10 and p["steps_per_cycle"] == 200
     assert p["k_skin_n_m_per_rad"] > 0 and p["k_cable_n_m_per_rad"] > p["k_skin_n_m_per_rad"]
-    assert p["slack_ratio"] == 1.5 and p["joints"]["type"] == "CableJoints"
+    assert p["slack_ratio"] == 1.7 and p["joints"]["type"] == "CableJoints"
     assert p["engine"] == d["engine"]
     assert d["provenance"]["swimkit_version"]
 

@@ -111,17 +111,17 @@ def test_drag_prediction_and_fit(tmp_path, capsys):
 
 
 def test_calibrate_then_simulate_with_preset(trials, tmp_path, capsys):
-    """The trials were simulated with slack ratio 1.5: calibrate from 1.7 finds it, writes a preset
+    """The trials were simulated with the default slack ratio 1.7: calibrate from 1.5 finds it, writes a preset
     that simulate --preset runs with."""
     _, files = trials
     preset = tmp_path / "robot.toml"
     capsys.readouterr()
-    assert main(["calibrate", *map(str, files.values()), "--fit", "slack_ratio", "--G", "0.5", "--slack-ratio", "1.7",
+    assert main(["calibrate", *map(str, files.values()), "--fit", "slack_ratio", "--G", "0.5", "--slack-ratio", "1.5",
                  "--elements", "4", "--steps-per-cycle", "60", "--out", str(preset), "--json"]) == 0
     rec = json.loads(capsys.readouterr().out)
     assert {"fitted", "confidence_interval", "residual_shape_rms_deg", "residual_displacement_bl"} <= set(rec)
     lo, hi = rec["confidence_interval"]["slack_ratio"]
-    assert lo < 1.5 < hi and hi - lo < 0.05
+    assert lo < 1.7 < hi and hi - lo < 0.05
     assert rec["residual_shape_rms_deg"] < 0.5 and len(rec["residual_displacement_bl"]) == 3
     assert main([*SIM, "--preset", str(preset)]) == 0
     sim = json.loads(capsys.readouterr().out)

@@ -20,11 +20,17 @@ TAU_G = torque_scale(GRANULAR, 0.1, 0.066)
 
 
 def test_power_balance_every_instant_granular_cable():
-    """Joint power = power dissipated in the medium, at every instant (quasi-static balance)."""
+    """Joint power = power dissipated in the medium, at every solved instant (quasi-static balance).
+
+    The instant t = 0 is not a solved state: a compliant run records there the first step's
+    velocities (backward Euler defines velocities at the ends of steps; docs/model.md section 5),
+    so its (alpha_0, xi_1) is not a balance at alpha_0 and is left out (with the stiff default skin
+    the first step is a stick and the mismatch there is 8e-7 of the peak power)."""
     j = CableJoints.for_command(CMD, 1.0, GRANULAR, 0.1)
     tr = simulate(BODY, GRANULAR, j, CMD, cycles=2, steps_per_cycle=100)
     scale = np.max(np.abs(tr.dissipation))
-    np.testing.assert_allclose(tr.joint_power, tr.dissipation, atol=1e-7 * scale)
+    np.testing.assert_array_equal(tr.xi[:, 0], tr.xi[:, 1])  # the convention at t = 0
+    np.testing.assert_allclose(tr.joint_power[:, 1:], tr.dissipation[:, 1:], atol=1e-7 * scale)
     assert np.all(tr.dissipation > -1e-9 * scale)  # the medium only dissipates
 
 
@@ -134,9 +140,12 @@ def test_paper_claims_for_the_circular_command():
     sl = tr.last_cycle()
     assert np.degrees(np.max(np.abs(tr.alpha[0, sl] - tr.psi[0, sl]))) < 2.0  # G = 0 follows the circle
     assert np.all(amp[5] < 30.0)  # G = 1.25: a small loop (command amplitude 60 deg)
-    assert np.max(np.abs(amp[3] - 60.0)) > 10.0  # G = 0.75 deviates substantially
+    from swimkit.experiments.claims import radial_deviation
+    dev = radial_deviation(tr.alpha[:, sl][:, :-1], CMD.amplitude)
+    assert dev[1] <= 0.10  # G = 0.25 hardly deforms (docs/claims.md: 0.094 at 7 cycles)
+    assert dev[3] > 0.20  # G = 0.75 deviates substantially (0.214)
     assert d[1] > 0.9 * d[0] and d[2] > 0.85 * d[0]  # plateau
-    assert d[4] < 0.7 * d[0] and d[5] < 0.2 * d[0]  # sharp fall
+    assert d[4] < 0.7 * d[0] and d[5] < 0.2 * d[0]  # sharp fall (0.0439 and -0.0012 against 0.0834)
     assert np.all(np.diff(d[2:]) < 0)
     assert np.all(tr.periodicity_error()[:5] < math.radians(0.1))  # periodic steady state reached
 

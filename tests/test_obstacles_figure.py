@@ -38,15 +38,28 @@ def test_command_file_target_is_read_back(tmp_path):
 
 
 def test_snapshot_runs_swim_the_synthesised_gait():
-    """The free runs beside the pillars reproduce the displacement the synthesis verified for
-    each command (same cable scheme, same command), and the contact mask marks real contact."""
+    """The free runs beside the pillars run the command through the cable scheme it was learned
+    through: without the actuators' torque limit they reproduce the displacement the synthesis
+    verified; with the robot's 1.4 N m limit the motors saturate (the default skin of 0.4 tau_ref
+    is a load on them) and the runs say so. The contact mask marks real contact."""
+    from dataclasses import replace
+
+    from swimkit.dynamics.forward import simulate
+
     spec = FIGURES["obstacles"]
     res = spec.run(spec.config(True))
     c = res.commands
+    body, medium = res.config.swimmer.build()
     for G, run, touch in zip(res.config.snapshot_G, res.runs, res.touching):
         i = c.G.index(G)
-        free_dx = run.runs[0].free_displacement_per_cycle_bl
+        cfg = replace(c.config(res.config.obstacle, G), torque_limit=None)
+        phase = np.array([res.config.phase_deg])
+        free = simulate(body, medium, cfg.joints(medium, body, 1),
+                        [ob.PhaseShifted(cfg.command, math.radians(res.config.phase_deg))], cycles=7,
+                        steps_per_cycle=cfg.steps_per_cycle, alpha0=ob._start_shapes(cfg, phase))
+        free_dx = float(free.displacement_per_cycle(2)[0][0])
         assert abs(free_dx - c.displacement_bl[i]) < 0.01, (G, free_dx, c.displacement_bl[i])
+        assert run.runs[0].saturated  # the 1.4 N m actuators at their limit
         assert touch.shape == run.trajectory.t.shape
         assert touch.any() == (run.runs[0].contact_fraction > 0)
     assert "| 0 |" in spec.summary(res) and "| 1 |" in spec.summary(res)

@@ -141,7 +141,9 @@ class ObstacleConfig:
         The gait the cable scheme is sized on (``A_psi`` = its peak |alpha_i|, the default
         ``k_skin``, ``k_cable`` from its speed; :meth:`CableJoints.for_command`). None: the command
         itself (a circle commanded directly). An optimised command must run through the scheme it
-        was synthesised for: pass its target emergent gait (:func:`read_command_target`).
+        was synthesised for: pass its target emergent gait (:func:`read_command_target`). It also
+        sets the start shape of every run: the reference's shape at the run's phase, as the
+        command's verification starts (without it, the command's own ``psi`` at the phase).
     """
 
     swimmer: SwimmerConfig = field(default_factory=lambda: SwimmerConfig(medium="granular"))
@@ -434,6 +436,17 @@ def _cycles(config: ObstacleConfig, free, layout, body, offsets) -> int:
     return int(min(300, math.ceil(dist / dx) + win + 3))
 
 
+def _start_shapes(config: ObstacleConfig, phases_deg: np.ndarray) -> np.ndarray | None:
+    """The emergent start shape per phase (rad, (len(phases), n_joints)): for a command learned
+    through the cable scheme (``cable_reference`` given), the reference gait's shape at the phase,
+    as the command's verification starts (docs/obstacles.md); otherwise None (the command's own
+    ``psi(0)``, :func:`~swimkit.dynamics.forward.simulate`'s default)."""
+    if config.cable_reference is None:
+        return None
+    return np.stack([PhaseShifted(config.cable_reference, math.radians(p)).shape(np.zeros(1))[0]
+                     for p in np.atleast_1d(phases_deg)])
+
+
 def run(config: ObstacleConfig, offsets=(0.0,), phases_deg=(0.0,), progress=None) -> ObstacleResult:
     """Run every (offset m, phase deg) pair (a batch: one row per pair) among the pillars, the
     free runs (one per phase) beside them, and evaluate each."""
@@ -445,19 +458,22 @@ def run(config: ObstacleConfig, offsets=(0.0,), phases_deg=(0.0,), progress=None
     oo, pp = oo.ravel(), pp.ravel()
     nb = oo.size
     cmds_free = [PhaseShifted(config.command, math.radians(p)) for p in phases]
+    start_free = _start_shapes(config, phases)
     probe = simulate(body, medium, config.joints(medium, body, len(phases)), cmds_free, cycles=4,
-                     steps_per_cycle=config.steps_per_cycle)
+                     steps_per_cycle=config.steps_per_cycle, alpha0=start_free)
     cycles = _cycles(config, probe, layout, body, offsets)
     free = simulate(body, medium, config.joints(medium, body, len(phases)), cmds_free, cycles=cycles,
-                    steps_per_cycle=config.steps_per_cycle)
+                    steps_per_cycle=config.steps_per_cycle, alpha0=start_free)
     contact = config.contact(layout, medium)
     cmds = [PhaseShifted(config.command, math.radians(p)) for p in pp]
     pose0 = np.column_stack([np.zeros(nb), oo, np.zeros(nb)])
+    start = _start_shapes(config, pp)
     kw = dict(cycles=cycles, steps_per_cycle=config.steps_per_cycle, terms=[contact])
     free_row = {float(p): i for i, p in enumerate(phases)}
     failures: list = []
     try:
-        traj = simulate(body, medium, config.joints(medium, body, nb), cmds, pose0=pose0, progress=progress, **kw)
+        traj = simulate(body, medium, config.joints(medium, body, nb), cmds, pose0=pose0, progress=progress,
+                        alpha0=start, **kw)
         trajs = [(traj, b) for b in range(nb)]
     except ConvergenceError:
         if nb == 1:
@@ -468,7 +484,7 @@ def run(config: ObstacleConfig, offsets=(0.0,), phases_deg=(0.0,), progress=None
         for b in range(nb):
             try:
                 trajs.append((simulate(body, medium, config.joints(medium, body, 1), [cmds[b]], pose0=pose0[b],
-                                       **kw), 0))
+                                       alpha0=None if start is None else start[b], **kw), 0))
             except ConvergenceError as exc:
                 trajs.append(None)
                 failures.append({"offset_m": float(oo[b]), "phase_deg": float(pp[b]), "error": str(exc)})
