@@ -1,6 +1,6 @@
 """The paper's claims as criteria (issue 15): each criterion on a constructed case that passes and
 one that fails; the loop measures against closed forms; the claims the docs say hold on the
-defaults (slow)."""
+defaults."""
 
 import math
 
@@ -76,12 +76,19 @@ def test_a_tiny_map_runs_and_counts():
     assert ds["claims_held"].dims == ("slack_ratio",) and ds["displacement_per_cycle_bl"].shape == (2, 6)
 
 
-@pytest.mark.slow
 def test_on_the_defaults_the_claims_the_docs_say_hold_do_hold():
-    """docs/claims.md: with the defaults every mapped claim holds except "hardly deforms at
-    G = 0.25" (deviation 0.249); at the built-in preset paper-claims all seven hold."""
+    """docs/claims.md: with the defaults (skin 0.4 tau_ref, slack 1.7) every mapped claim holds,
+    with the margins the page gives (deviation 0.094 at G = 0.25, 0.214 at 0.75); the first
+    landing's defaults (skin 0.05 tau_ref, slack 1.5) failed "hardly deforms at G = 0.25"
+    (deviation 0.249); at the built-in preset paper-claims all seven hold. (About 2 s: one batched
+    run of the six G per point.)"""
     cfg = claims.ClaimsMapConfig(axes={"slack_ratio": (claims.CableParameters().slack_ratio,)}, cycles=7, discard=2)
     d, dev, area = claims.measure(claims.CableParameters(), cfg)
+    assert all(claims.evaluate(d, dev, area).values())
+    assert (dev[1], dev[3]) == pytest.approx((0.094, 0.214), abs=0.002)
+    assert d[4] / d[1] == pytest.approx(0.51, abs=0.01)
+    old = claims.CableParameters(slack_ratio=1.5, k_skin_rel=0.05)
+    d, dev, area = claims.measure(old, cfg)
     verdicts = claims.evaluate(d, dev, area)
     assert [k for k, v in verdicts.items() if not v] == ["shape_G025_hardly_deforms"]
     assert dev[1] == pytest.approx(0.249, abs=0.005)

@@ -320,8 +320,8 @@ def run(config: ClaimsMapConfig, progress=None) -> ClaimsMapResult:
 # ---- the figure: slices of the map through the defaults, and the mechanism ----------------------
 
 #: The slices ``swimkit figure claims-map`` draws (full resolution; ``quick`` halves them).
-SLICE_CABLE = {"slack_ratio": (1.05, 1.1, 1.2, 1.35, 1.5, 1.75, 2.0), "k_skin_rel": (0.01, 0.05, 0.1, 0.2, 0.3,
-                                                                                     0.35, 0.4, 0.5)}
+SLICE_CABLE = {"slack_ratio": (1.05, 1.1, 1.2, 1.35, 1.5, 1.6, 1.7, 1.8, 2.0),
+               "k_skin_rel": (0.01, 0.05, 0.1, 0.2, 0.3, 0.35, 0.38, 0.4, 0.42, 0.45, 0.5)}
 SLICE_MEDIUM = {"friction_ratio": (0.2, 0.25, 0.3, 0.4, 0.5), "gamma0_deg": (10.0, 20.0, 25.0, 30.0)}
 MECHANISM_K_SKIN = (0.01, 0.05, 0.1, 0.15, 0.2, 0.25, 0.3, 0.35, 0.4, 0.45, 0.5)
 
@@ -368,9 +368,9 @@ def run_figure(config: ClaimsFigureConfig, progress=None) -> ClaimsFigureResult:
 
 def figure_config(quick: bool) -> ClaimsFigureConfig:
     if quick:
-        return ClaimsFigureConfig(cable={"slack_ratio": (1.1, 1.5), "k_skin_rel": (0.05, 0.35)},
-                                  medium={"friction_ratio": (0.25,), "gamma0_deg": (20.0, 30.0)},
-                                  mechanism_k_skin=(0.05, 0.35), cycles=2, discard=1, steps_per_cycle=64)
+        return ClaimsFigureConfig(cable={"slack_ratio": (1.1, 1.7), "k_skin_rel": (0.05, 0.4)},
+                                  medium={"friction_ratio": (0.25, 0.3), "gamma0_deg": (20.0, 30.0)},
+                                  mechanism_k_skin=(0.05, 0.4), cycles=2, discard=1, steps_per_cycle=64)
     return ClaimsFigureConfig()
 
 
