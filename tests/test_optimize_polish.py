@@ -48,8 +48,13 @@ def test_polished_command_beats_the_learned_one_inside_the_box(default_run):
     # the learned command falls short of the raised threshold at G = 1, so the polish ran ...
     assert d["synthesised_fraction_of_optimum"] < 0.97 and "of the optimum" in d["polish_reason"]
     assert d["command_route"] == "polished"
-    # ... and the returned command moves farther than the learned one, inside the box
-    assert d["command_displacement_per_cycle_bl"] > d["synthesised_displacement_per_cycle_bl"]
+    # ... and the returned command is inside the box, and farther than the learned one if that
+    # one is inside too (here the learned command presses the stops past the box)
+    assert d["command_inside_box"] is True
+    if d["synthesised_inside_box"]:
+        assert d["command_displacement_per_cycle_bl"] > d["synthesised_displacement_per_cycle_bl"]
+    else:
+        assert d["synthesised_max_abs_alpha_deg"] > 75.0 + JOINT_LIMIT_TOLERANCE_DEG
     assert d["command_inside_box"] is True
     assert d["command_max_abs_alpha_deg"] <= 75.0 + JOINT_LIMIT_TOLERANCE_DEG
     # every command_* figure describes the returned command
@@ -159,12 +164,10 @@ def test_full_size_default_at_G_1():
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="under the default skin of 0.4 tau_ref the polish finds no command inside "
-                                       "the box at G = 1.25 (the learned one presses joint 1 to 76.97 deg; most "
-                                       "trial commands do not converge): docs/claims.md")
 def test_learned_command_outside_the_box_is_replaced_at_G_1_25():
     """The learned command at G = 1.25 presses the stops (outside the 75 deg box): the returned
-    command should stay inside (it did with the first landing's skin of 0.05 tau_ref)."""
+    command stays inside (the library's 31-point optimum; from the CLI's 41-point one the polish
+    finds none: docs/claims.md)."""
     r = optimize_run.run(OptimizeConfig(G=1.25))
     d = r.to_dict()
     assert d["synthesised_inside_box"] is False and "box" in d["polish_reason"]
