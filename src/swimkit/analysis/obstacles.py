@@ -24,6 +24,10 @@ force (largest sum of normal forces at an instant, N), maximum penetration (m), 
 peak deviation of alpha(t) from the free emergent gait (same command, G and start phase) at the
 instants of contact (the paper's head "hooking" and tail "deflection"). The medium is unchanged
 RFT near the pillars.
+
+The body may have any number of links (``SwimmerConfig(n_links=N)``, every link a capsule, the
+command one angle per joint, e.g. the serpenoid wave): the per-joint lists (deviation,
+saturation) then have ``N_j = N - 1`` entries, joint 1 nearest the head.
 """
 
 from __future__ import annotations
@@ -60,19 +64,36 @@ SATURATION_FRACTION = 0.2
 OUTCOMES = ("traversed", "jammed", "escaped", "no-entry")
 
 
-def _read_command_columns(path: str | Path, columns: tuple[str, str], order: int) -> FourierGait | None:
-    """Two angle columns (deg) of a ``command.csv`` as a periodic Fourier series of ``order``
-    (None when the file has no such columns)."""
+def _joint_columns(header: list, pattern: str) -> list:
+    """The indices of the consecutive columns ``pattern.format(i)``, i = 1, 2, ... in ``header``."""
+    cols = []
+    while pattern.format(len(cols) + 1) in header:
+        cols.append(header.index(pattern.format(len(cols) + 1)))
+    return cols
+
+
+def _read_command_columns(path: str | Path, pattern: str, order: int) -> FourierGait | None:
+    """The angle columns ``pattern.format(i)`` (deg, one per joint, i = 1 .. N_j) of a
+    ``command.csv`` as a periodic Fourier series of ``order`` (None when the file has no such
+    columns)."""
     path = Path(path)
     if not path.is_file():
         raise InputError(f"command file {path} does not exist", "command")
     with open(path, newline="") as f:
         rows = [r for r in csv.reader(line for line in f if not line.startswith("#")) if r]
-    if not rows or rows[0][:3] != ["t_s", "psi1_deg", "psi2_deg"]:
-        raise InputError(f"command file {path}: the header must start with t_s,psi1_deg,psi2_deg", "command")
-    if not all(c in rows[0] for c in columns):
+    if not rows or rows[0][:2] != ["t_s", "psi1_deg"]:
+        raise InputError(f"command file {path}: the header must start with t_s,psi1_deg (then psi2_deg, ... one "
+                         "column per joint)", "command")
+    header = rows[0]
+    n_joints = len(_joint_columns(header, "psi{}_deg"))
+    found = _joint_columns(header, pattern)
+    if not found:
         return None
-    cols = [0] + [rows[0].index(c) for c in columns]
+    if len(found) != n_joints:
+        names = ", ".join(pattern.format(i + 1) for i in range(n_joints))
+        raise InputError(f"command file {path}: {n_joints} command columns psi<i>_deg but {len(found)} columns "
+                         f"{pattern.format('<i>')}; expected {names}", "command")
+    cols = [0] + found
     try:
         data = np.array([[float(r[i]) for i in cols] for r in rows[1:]])
     except (ValueError, IndexError) as exc:
@@ -84,22 +105,22 @@ def _read_command_columns(path: str | Path, columns: tuple[str, str], order: int
     if period <= 0:
         raise InputError(f"command file {path}: times must increase", "command")
     keep = slice(0, -1) if np.allclose(data[0, 1:], data[-1, 1:], atol=1e-3) else slice(None)
-    return FourierGait.fit(t[keep] - t[0], np.radians(data[keep, 1:3]), order, period)
+    return FourierGait.fit(t[keep] - t[0], np.radians(data[keep, 1:]), order, period)
 
 
 def read_command_csv(path: str | Path, order: int = 10) -> FourierGait:
     """The command of a ``command.csv`` that ``swimkit optimize --out`` writes (``t_s``,
-    ``psi1_deg``, ``psi2_deg``, ...; one period, sampled), as a periodic Fourier series of
-    ``order`` fitted to the samples."""
-    return _read_command_columns(path, ("psi1_deg", "psi2_deg"), order)
+    ``psi1_deg`` .. ``psi<N_j>_deg``, one column per joint, ...; one period, sampled), as a
+    periodic Fourier series of ``order`` fitted to the samples (``N_j`` joints)."""
+    return _read_command_columns(path, "psi{}_deg", order)
 
 
 def read_command_target(path: str | Path, order: int = 10) -> FourierGait | None:
-    """The target emergent gait of a ``command.csv`` (columns ``alpha1_target_deg``,
-    ``alpha2_target_deg``), the gait the command was synthesised for; None if the file has none.
+    """The target emergent gait of a ``command.csv`` (columns ``alpha1_target_deg`` ..
+    ``alpha<N_j>_target_deg``), the gait the command was synthesised for; None if the file has none.
     Pass it as :attr:`ObstacleConfig.cable_reference`: the cable scheme the command was learned
     through is sized on the target (``A_psi`` = its peak |alpha_i|), not on the command."""
-    return _read_command_columns(path, ("alpha1_target_deg", "alpha2_target_deg"), order)
+    return _read_command_columns(path, "alpha{}_target_deg", order)
 
 
 @dataclass(frozen=True)
@@ -109,9 +130,12 @@ class ObstacleConfig:
     Parameters
     ----------
     swimmer : SwimmerConfig
-        Body and medium (default the granular preset, the paper's robot body).
+        Body and medium (default the granular preset, the paper's robot body); any number of links
+        (``n_links``), every link a capsule against the pillars.
     command : Gait
-        The commanded gait (default the paper's circle, amplitude 60 deg, period 10 s).
+        The commanded gait, one angle per joint (``swimmer.n_joints``; default the paper's circle,
+        amplitude 60 deg, period 10 s, for the 3-link body; e.g. a
+        :class:`~swimkit.gaits.serpenoid.SerpenoidGait` for N links).
     G : float
         Compliance of the cable scheme.
     layout : str or PillarLayout
@@ -178,9 +202,13 @@ class ObstacleConfig:
         check_int("steps_per_cycle", self.steps_per_cycle, 16, 100000)
         if self.torque_limit is not None:
             check_positive("torque_limit", self.torque_limit, "N m")
-        if self.command.n_joints != 2:
-            raise InputError(f"the obstacle experiment runs the 3-link body: the command needs 2 joints, got "
-                             f"{self.command.n_joints}", "command")
+        nj = self.swimmer.n_joints
+        if self.command.n_joints != nj:
+            raise InputError(f"the command has {self.command.n_joints} joints but the body has {self.swimmer.n_links} "
+                             f"links ({nj} joints): give a command of {nj} joints (e.g. a SerpenoidGait)", "command")
+        if self.cable_reference is not None and self.cable_reference.n_joints != nj:
+            raise InputError(f"the cable reference has {self.cable_reference.n_joints} joints, the body {nj}",
+                             "cable_reference")
 
     def build(self):
         """``(body, medium, joints_for(G array), layout)``."""
@@ -233,7 +261,8 @@ class ObstacleConfig:
 
 @dataclass(frozen=True)
 class ObstacleRun:
-    """Outcome and metrics of one run (SI; angles in degrees; distances in BL where named)."""
+    """Outcome and metrics of one run (SI; angles in degrees; distances in BL where named); the
+    per-joint fields (``joint_deviation_*``, ``saturation_*``) are lists of one entry per joint."""
 
     offset_m: float
     phase_deg: float
@@ -310,8 +339,10 @@ def evaluate_run(traj, row: int, free, free_row: int, layout: PillarLayout, cont
     rear = pose[:, 0] + np.cos(pose[:, 2]) * bb[:, 0] - np.sin(pose[:, 2]) * bb[:, 1]
     far = layout.far_line(0.0) + body.diameter / 2
     near_idx = np.flatnonzero(gap < ENTRY_GAP)
+    nj = alpha.shape[-1]
+    zeros = [0.0] * nj
     # saturation
-    sat_frac, sat_int, saturated = [0.0, 0.0], [[], []], False
+    sat_frac, sat_int, saturated = list(zeros), [[] for _ in range(nj)], False
     joints = traj.joints
     if isinstance(joints, TorqueLimited):
         sat = joints.take(np.array([row])).saturated(alpha[None], traj.psi[row][None])[0] if joints.batch_size \
@@ -330,8 +361,8 @@ def evaluate_run(traj, row: int, free, free_row: int, layout: PillarLayout, cont
                   contact_fraction=float(np.mean(touching)))
     if near_idx.size == 0:
         return ObstacleRun(outcome="no-entry", entry_time_s=None, cycles_to_traverse=None, speed_ratio=None,
-                           scattering_angle_deg=None, joint_deviation_rms_deg=[0.0, 0.0],
-                           joint_deviation_max_deg=[0.0, 0.0], window_complete=False, **common)
+                           scattering_angle_deg=None, joint_deviation_rms_deg=list(zeros),
+                           joint_deviation_max_deg=list(zeros), window_complete=False, **common)
     ke = int(near_idx[0])
     win = window_cycles if window_cycles is not None else int(math.ceil(2 * crossing_cycles(layout, body, free_dx)))
     kw_end = min(len(t) - 1, ke + win * n)
@@ -365,8 +396,8 @@ def evaluate_run(traj, row: int, free, free_row: int, layout: PillarLayout, cont
     else:
         ref = fa[:len(alpha)]
     dev = np.degrees(alpha - ref)[touching]
-    rms = [float(v) for v in np.sqrt(np.mean(dev ** 2, axis=0))] if dev.size else [0.0, 0.0]
-    mx = [float(v) for v in np.max(np.abs(dev), axis=0)] if dev.size else [0.0, 0.0]
+    rms = [float(v) for v in np.sqrt(np.mean(dev ** 2, axis=0))] if dev.size else list(zeros)
+    mx = [float(v) for v in np.max(np.abs(dev), axis=0)] if dev.size else list(zeros)
     return ObstacleRun(outcome=outcome, entry_time_s=float(t[ke]), cycles_to_traverse=ctt, speed_ratio=speed_ratio,
                        scattering_angle_deg=float(np.degrees(h_out - h_in)), joint_deviation_rms_deg=rms,
                        joint_deviation_max_deg=mx, window_complete=bool(window_complete), **common)
@@ -414,6 +445,7 @@ class ObstacleResult:
             d["jam_probability"] = self.jam_probability
             d["trials"] = [r.to_dict() for r in self.runs]
             d["failed_trials"] = list(self.failures)
+        d["n_links"] = self.config.swimmer.n_links
         d["layout"] = self.layout.describe()
         d["elapsed_s"] = self.elapsed_s
         d["parameters"] = self.config.parameters()

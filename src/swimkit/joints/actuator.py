@@ -38,7 +38,8 @@ class TorqueLimited(JointModel):
 
     def __post_init__(self) -> None:
         check_positive("tau_max", self.tau_max, "N m")
-        if self.joints.is_rigid or self.joints.kernel_spec(self.joints.batch_size or 1, 2) is None:
+        # a compiled law (any number of joints: the law is built per joint count when run)
+        if self.joints.is_rigid or type(self.joints).kernel_spec is JointModel.kernel_spec:
             raise InputError(f"a torque limit needs a compliant joint model with a compiled law (LinearSpring or "
                              f"CableJoints), got {type(self.joints).__name__}", "joints")
 
