@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import math
 
 from ..errors import InputError
 from . import options as opt
@@ -17,7 +16,8 @@ HELP = "a compliant swimmer among rigid pillars: outcome, metrics, trials"
 DESCRIPTION = ("Run the swimmer through the cable scheme among rigid pillars (capsule contact, actuator torque "
                "limit) and report the outcome of one run, or the traversal probability of an N x N grid of "
                "trials over start offset x phase (docs/obstacles.md). --command takes the command.csv that "
-               "`swimkit optimize --out` writes.")
+               "`swimkit optimize --out` writes (one column per joint). --links N: an N-link body with --gait "
+               "serpenoid or --command.")
 DEFAULT_COMPLIANCE = "cable"
 FILES = ("trajectory.nc", "pillars.csv", "obstacles.png")
 TORQUE = number_in(0.0, None, "N m", low_open=False)
@@ -32,10 +32,11 @@ WINDOW = integer_in(1, 10000)
 def add_arguments(p: argparse.ArgumentParser) -> None:
     opt.add_medium_body(p)
     opt.add_compliance(p, choices=("cable",), default=DEFAULT_COMPLIANCE)
-    opt.add_gait(p)
+    opt.add_gait(p, families=opt.GAIT_FAMILIES)
     g = p.add_argument_group("command file")
     g.add_argument("--command", default=None, metavar="FILE.csv", dest="command_file",
-                   help="the command.csv of `swimkit optimize --out` instead of the circle (path)")
+                   help="the command.csv of `swimkit optimize --out` instead of the circle (path; columns t_s, "
+                        "psi1_deg .. psiN_j_deg, one per joint, and optionally alpha<i>_target_deg)")
     opt.add_run(p)
     g = p.add_argument_group("pillars, contact and actuators")
     g.add_argument("--layout", default="paper-row", metavar="paper-row|square|hex|random|FILE.csv",
@@ -44,9 +45,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help=f"pillar diameter, {range_text(LENGTH)} (default 0.05)")
     g.add_argument("--spacing", type=LENGTH, default=0.17, metavar="M",
                    help=f"pillar centre spacing, {range_text(LENGTH)} (default 0.17)")
-    g.add_argument("--offset", type=finite, default=0.0, metavar="M",
+    g.add_argument("--offset", type=finite, default=None, metavar="M",
                    help="lateral start offset of one run, m (any finite number; default 0)")
-    g.add_argument("--phase", type=finite, default=0.0, metavar="DEG",
+    g.add_argument("--phase", type=finite, default=None, metavar="DEG",
                    help="gait phase at the start of one run, deg (any finite number; default 0)")
     g.add_argument("--trials", type=TRIALS, default=None, metavar="N",
                    help=f"an N x N seeded grid of offset x phase, a count {range_text(TRIALS)}")
@@ -74,28 +75,36 @@ def rules() -> list:
         opt.Rule(("--discard", "--prediction-grid", "--mass"), lambda a: False,
                  "to simulate and sweep (obstacles reports outcomes over the whole run)"),
         opt.Rule(("--stiffness",), lambda a: False, "to --compliance spring (obstacles runs the cable scheme)"),
-        opt.Rule(("--amplitude", "--period", "--gait"), lambda a: a.command_file is None,
+        opt.Rule(("--amplitude", "--period", "--gait", "--wave-number"), lambda a: a.command_file is None,
                  "without --command (the command file sets the gait)"),
+    ] + opt.gait_rules() + [
         opt.Rule(("--offset", "--phase"), lambda a: a.trials is None, "to one run (not with --trials)"),
         opt.Rule(("--trial-format", "--noise-mm", "--dropouts", "--frame-rate"), lambda a: a.trial_out is not None,
                  "with --trial-out"),
+        opt.Rule(("--trial-out",), lambda a: opt.value(a, "links") == 3,
+                 "to --links 3 (a synthetic trial marks the 3-link robot)"),
     ]
 
 
 def config_from_args(args):
     from ..analysis import obstacles as ob
     from ..environment.pillars import LAYOUTS, read_csv
-    from ..gaits.circle import CircleGait
+    from ..experiments.prescribed import build_gait
 
+    swimmer = opt.swimmer(args)
     reference = None
     if args.command_file is not None:
         command = ob.read_command_csv(args.command_file)
         reference = ob.read_command_target(args.command_file)
+        if command.n_joints != swimmer.n_joints:
+            raise InputError(f"--command {args.command_file} has {command.n_joints} joint columns (psi1_deg .. "
+                             f"psi{command.n_joints}_deg) but --links {swimmer.n_links} has {swimmer.n_joints} joints")
     else:
-        command = CircleGait(math.radians(opt.value(args, "amplitude")), opt.value(args, "period"))
+        command = build_gait(opt.value(args, "gait"), opt.value(args, "amplitude"), opt.value(args, "period"),
+                             opt.value(args, "wave_number"), swimmer.n_joints)
     layout = args.layout if args.layout in LAYOUTS else read_csv(args.layout)
     return ob.ObstacleConfig(
-        swimmer=opt.swimmer(args), command=command, G=opt.value(args, "G"), layout=layout,
+        swimmer=swimmer, command=command, G=opt.value(args, "G"), layout=layout,
         pillar_diameter=args.pillar_diameter, spacing=args.spacing, seed=opt.value(args, "seed", 0), cycles=args.cycles,
         steps_per_cycle=opt.value(args, "steps_per_cycle"),
         torque_limit=args.torque_limit if args.torque_limit > 0 else None, stiffness=args.contact_stiffness,
@@ -121,7 +130,8 @@ def run(args) -> int:
         if args.trials:
             result = ob.run_trials(config, args.trials, progress=progress)
         else:
-            result = ob.run(config, (args.offset,), (args.phase,), progress=progress)
+            result = ob.run(config, (opt.value(args, "offset", 0.0),), (opt.value(args, "phase", 0.0),),
+                            progress=progress)
         progress.close_stage()
         if paths or gif is not None:
             use_agg()

@@ -39,8 +39,9 @@ DEFAULTS = {
 #: serpenoid travelling wave (any number of links).
 GAIT_FAMILIES = ("circle", "serpenoid")
 #: Commands that take ``--links`` other than 3 (the others need 2 joints: a 2-D shape plane):
-#: simulate and sweep with the serpenoid gait, optimize, field on a plane of shape space (``--plane``).
-LINKS_COMMANDS = ("simulate", "sweep", "optimize", "field")
+#: simulate and sweep with the serpenoid gait, optimize, field on a plane of shape space (``--plane``),
+#: obstacles with the serpenoid gait or a command file of one column per joint (``--command``).
+LINKS_COMMANDS = ("simulate", "sweep", "optimize", "field", "obstacles")
 
 AMPLITUDE = types.number_in(0.0, 90.0, "deg")
 PERIOD = types.number_in(0.0, 1e6, "s")
@@ -86,8 +87,8 @@ def add_medium_body(p: argparse.ArgumentParser) -> None:
                         "an offset from the average frame; docs/geometric_mechanics.md) (default: average)")
     g.add_argument("--links", type=LINKS, default=None, metavar="N",
                    help=f"number of links, a count {_r(LINKS)} (default {DEFAULTS['links']}, the paper's robot: 2 "
-                        "joints); other than 3 only in simulate and sweep (with --gait serpenoid), optimize, and "
-                        "field (with --plane)")
+                        "joints); other than 3 only in simulate, sweep and obstacles (with --gait serpenoid; obstacles "
+                        "also with --command), optimize, and field (with --plane)")
     g.add_argument("--link-length", type=LINK_LENGTH, default=None, metavar="M",
                    help=f"length of each link, {_r(LINK_LENGTH)} (default 0.10; body length BL = --links x this)")
     g.add_argument("--elements", type=ELEMENTS, default=None, metavar="N",
@@ -158,7 +159,7 @@ def add_gait(p: argparse.ArgumentParser, amplitude_help: str = "", files: bool =
     g.add_argument("--gait", type=gait_choice(tuple(families), files), default=None,
                    metavar="circle|serpenoid|FILE.csv",
                    help="commanded gait; circle: psi1 = A cos(2 pi t/T), psi2 = A sin(2 pi t/T) (3 links); "
-                        "serpenoid (simulate and sweep): psi_i = A sin(2 pi t/T - 2 pi K (i-1)/N_j), joint 1 nearest the "
+                        "serpenoid (simulate, sweep, obstacles): psi_i = A sin(2 pi t/T - 2 pi K (i-1)/N_j), joint 1 nearest the "
                         "head, a wave from head to tail for K > 0 (any --links); FILE.csv (simulate with rigid "
                         "joints): a closed loop sampled evenly in time, columns t_s, alpha1_deg, alpha2_deg (swimkit "
                         "explore exports it) (default: circle)")
@@ -271,6 +272,7 @@ def gait_rules() -> list[Rule]:
 def links(args) -> int:
     """``--links`` (default 3); an :class:`InputError` naming the option for a command that needs 2
     joints, and per command: simulate and sweep need the serpenoid gait (the circle is a gait of 2 joints),
+    obstacles the serpenoid gait or a command file,
     field a plane of shape space (``--plane``); ``--frame optimal`` needs 3 links except in field
     (the optimal frame of the plane's grid)."""
     n = value(args, "links")
@@ -282,6 +284,9 @@ def links(args) -> int:
                          f"only in {', '.join(LINKS_COMMANDS)}")
     if command in ("simulate", "sweep") and value(args, "gait") != "serpenoid":
         raise InputError(f"--links {n} needs --gait serpenoid (the circle is a gait of 2 joints)")
+    if command == "obstacles" and value(args, "gait") != "serpenoid" and getattr(args, "command_file", None) is None:
+        raise InputError(f"--links {n} needs --gait serpenoid or --command FILE.csv (one column per joint; the circle "
+                         "is a gait of 2 joints)")
     if command == "field" and getattr(args, "plane", None) is None:
         raise InputError(f"--links {n}: field draws a 2-D plane of the {n - 1}-joint shape space; give --plane I,J "
                          f"(joints 1 to {n - 1}) or --plane serpenoid")
