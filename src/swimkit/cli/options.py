@@ -159,7 +159,8 @@ def add_gait(p: argparse.ArgumentParser, amplitude_help: str = "", files: bool =
     g.add_argument("--gait", type=gait_choice(tuple(families), files), default=None,
                    metavar="circle|serpenoid|FILE.csv",
                    help="commanded gait; circle: psi1 = A cos(2 pi t/T), psi2 = A sin(2 pi t/T) (3 links); "
-                        "serpenoid (simulate, sweep, obstacles): psi_i = A sin(2 pi t/T - 2 pi K (i-1)/N_j), joint 1 nearest the "
+                        "serpenoid (simulate, sweep, obstacles): psi_i = A sin(2 pi t/T - 2 pi K (i-1)/N_j), joint 1 "
+                        "nearest the "
                         "head, a wave from head to tail for K > 0 (any --links); FILE.csv (simulate with rigid "
                         "joints): a closed loop sampled evenly in time, columns t_s, alpha1_deg, alpha2_deg (swimkit "
                         "explore exports it) (default: circle)")
@@ -176,7 +177,8 @@ def add_gait(p: argparse.ArgumentParser, amplitude_help: str = "", files: bool =
 def add_wave_number(g) -> None:
     """``--wave-number`` of the serpenoid family (simulate's gait, field's serpenoid plane)."""
     g.add_argument("--wave-number", type=WAVE_NUMBER, default=None, metavar="K",
-                   help=f"serpenoid only (simulate: --gait serpenoid; field: --plane serpenoid): wave number K "
+                   help=f"serpenoid only (simulate, sweep, obstacles: --gait serpenoid; field: --plane serpenoid): "
+                        f"wave number K "
                         f"(wavelengths over the N_j joints), {_r(WAVE_NUMBER)}, not a multiple of N_j/2 in field "
                         f"(default {DEFAULTS['wave_number']:g}: with 3 links the circle, up to phase)")
 
