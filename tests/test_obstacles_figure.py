@@ -44,21 +44,16 @@ def test_snapshot_runs_swim_the_synthesised_gait():
     is a load on them) and the runs say so. The contact mask marks real contact."""
     from dataclasses import replace
 
-    from swimkit.dynamics.forward import simulate
-
     spec = FIGURES["obstacles"]
     res = spec.run(spec.config(True))
     c = res.commands
-    body, medium = res.config.swimmer.build()
     for G, run, touch in zip(res.config.snapshot_G, res.runs, res.touching):
         i = c.G.index(G)
-        cfg = replace(c.config(res.config.obstacle, G), torque_limit=None)
-        phase = np.array([res.config.phase_deg])
-        free = simulate(body, medium, cfg.joints(medium, body, 1),
-                        [ob.PhaseShifted(cfg.command, math.radians(res.config.phase_deg))], cycles=7,
-                        steps_per_cycle=cfg.steps_per_cycle, alpha0=ob._start_shapes(cfg, phase))
-        free_dx = float(free.displacement_per_cycle(2)[0][0])
+        unlimited = ob.run(replace(c.config(res.config.obstacle, G), torque_limit=None),
+                           offsets=(res.config.offset,), phases_deg=(res.config.phase_deg,))
+        free_dx = unlimited.runs[0].free_displacement_per_cycle_bl
         assert abs(free_dx - c.displacement_bl[i]) < 0.01, (G, free_dx, c.displacement_bl[i])
+        assert not unlimited.runs[0].saturated
         assert run.runs[0].saturated  # the 1.4 N m actuators at their limit
         assert touch.shape == run.trajectory.t.shape
         assert touch.any() == (run.runs[0].contact_fraction > 0)

@@ -30,6 +30,12 @@ def test_every_default_of_the_cable_scheme_is_the_one_the_library_uses():
     from swimkit.joints.cable import DEFAULT_K_CABLE_REL, DEFAULT_K_SKIN_REL, DEFAULT_SLACK_RATIO
 
     assert DEFAULTS["slack_ratio"] == DEFAULT_SLACK_RATIO
+    # the CLI states the relative defaults in its help without importing the joint models (start-up)
+    from swimkit.cli.app import build_parser
+
+    help_text = " ".join(build_parser()._subparsers._group_actions[0].choices["simulate"].format_help().split())
+    assert f"(default {DEFAULT_K_SKIN_REL:g} tau_ref)" in help_text
+    assert f"(default {DEFAULT_K_CABLE_REL:g} tau_ref)" in help_text
     tau = torque_scale(preset("granular"), 0.1, 0.066)
     fields = CalibrationModel.__dataclass_fields__
     assert fields["k_skin"].default == pytest.approx(DEFAULT_K_SKIN_REL * tau, rel=1e-12)
