@@ -50,6 +50,7 @@ from ..experiments.swimmer import SwimmerConfig
 from ..gaits.base import Gait
 from ..gaits.circle import CircleGait
 from ..gaits.fourier import FourierGait
+from ..gaits.gait_csv import joint_columns
 from ..gaits.shifted import PhaseShifted
 from ..joints.actuator import DEFAULT_TORQUE_LIMIT, TorqueLimited
 from ..joints.cable import DEFAULT_SLACK_RATIO, CableJoints
@@ -62,14 +63,6 @@ JAM_CYCLES = 3
 JAM_FRACTION = 0.1
 SATURATION_FRACTION = 0.2
 OUTCOMES = ("traversed", "jammed", "escaped", "no-entry")
-
-
-def _joint_columns(header: list, pattern: str) -> list:
-    """The indices of the consecutive columns ``pattern.format(i)``, i = 1, 2, ... in ``header``."""
-    cols = []
-    while pattern.format(len(cols) + 1) in header:
-        cols.append(header.index(pattern.format(len(cols) + 1)))
-    return cols
 
 
 def _read_command_columns(path: str | Path, pattern: str, order: int) -> FourierGait | None:
@@ -85,8 +78,8 @@ def _read_command_columns(path: str | Path, pattern: str, order: int) -> Fourier
         raise InputError(f"command file {path}: the header must start with t_s,psi1_deg (then psi2_deg, ... one "
                          "column per joint)", "command")
     header = rows[0]
-    n_joints = len(_joint_columns(header, "psi{}_deg"))
-    found = _joint_columns(header, pattern)
+    n_joints = len(joint_columns(header, "psi{}_deg"))
+    found = joint_columns(header, pattern)
     if not found:
         return None
     if len(found) != n_joints:

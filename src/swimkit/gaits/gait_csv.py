@@ -26,6 +26,15 @@ from .sampled import SampledGait
 SPACING_RTOL = 1e-6
 
 
+def joint_columns(header: list, pattern: str) -> list[int]:
+    """Indices in ``header`` of the consecutive per-joint columns ``pattern.format(i)``,
+    i = 1, 2, ... (stops at the first missing one), e.g. ``"alpha{}_deg"`` or ``"psi{}_deg"``."""
+    cols: list[int] = []
+    while pattern.format(len(cols) + 1) in header:
+        cols.append(header.index(pattern.format(len(cols) + 1)))
+    return cols
+
+
 def read_gait_csv(path, period: float | None = None) -> SampledGait:
     """The :class:`SampledGait` of the CSV file ``path`` (module docstring); ``period`` (s), if
     given, overrides the period of the file's ``t_s`` (the loop is the same, traversed in that time)."""
@@ -38,11 +47,7 @@ def read_gait_csv(path, period: float | None = None) -> SampledGait:
     if not rows:
         raise InputError(f"gait file {p} has no header row (t_s, alpha1_deg, alpha2_deg)", "gait")
     header = [h.strip() for h in rows[0]]
-    joints = []
-    i = 1
-    while f"alpha{i}_deg" in header:
-        joints.append(header.index(f"alpha{i}_deg"))
-        i += 1
+    joints = joint_columns(header, "alpha{}_deg")
     if len(joints) < 1:
         raise InputError(f"gait file {p}: the header must name alpha1_deg, alpha2_deg (got {', '.join(header)})", "gait")
     body = rows[1:]
