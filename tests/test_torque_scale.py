@@ -24,16 +24,18 @@ def test_granular_torque_scale_is_C_S_plus_C_F_times_L_squared():
     assert (j.k_skin, j.k_cable) == pytest.approx((0.52, 65.0), rel=1e-12)  # 0.4 and 50 tau_ref (README)
 
 
-def test_every_default_of_the_cable_scheme_is_the_one_the_library_uses():
+def test_every_default_of_the_cable_scheme_is_the_one_the_library_uses(capsys):
     from swimkit.analysis.calibration import CalibrationModel
     from swimkit.cli.options import DEFAULTS
     from swimkit.joints.cable import DEFAULT_K_CABLE_REL, DEFAULT_K_SKIN_REL, DEFAULT_SLACK_RATIO
 
     assert DEFAULTS["slack_ratio"] == DEFAULT_SLACK_RATIO
     # the CLI states the relative defaults in its help without importing the joint models (start-up)
-    from swimkit.cli.app import build_parser
+    from swimkit.cli import main
 
-    help_text = " ".join(build_parser()._subparsers._group_actions[0].choices["simulate"].format_help().split())
+    with pytest.raises(SystemExit):
+        main(["simulate", "--help"])
+    help_text = " ".join(capsys.readouterr().out.split())
     assert f"(default {DEFAULT_K_SKIN_REL:g} tau_ref)" in help_text
     assert f"(default {DEFAULT_K_CABLE_REL:g} tau_ref)" in help_text
     tau = torque_scale(preset("granular"), 0.1, 0.066)
