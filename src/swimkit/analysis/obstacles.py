@@ -14,8 +14,9 @@ heading):
   below 0.1 x the free-medium displacement per cycle of the same command and G;
 * escaped: entered, neither traversed nor jammed (deflected around the row); ``no-entry``: the
   run never reached the pillars;
-* saturated (a flag beside the outcome): an actuator at its torque limit for more than 20% of one
-  cycle.
+* saturated (a flag beside the outcome): an actuator at its limit for more than 20% of one cycle
+  (with spool servos: a spool of the joint's cables stalled; with the joint torque limit of ideal
+  spools: the limit reached).
 
 Metrics: cycles to traverse (from entry), speed ratio (forward speed from entry to the traverse,
 or to the end of the window, over the free speed), scattering angle (cycle-mean heading over the
@@ -52,8 +53,9 @@ from ..gaits.circle import CircleGait
 from ..gaits.fourier import FourierGait
 from ..gaits.gait_csv import joint_columns
 from ..gaits.shifted import PhaseShifted
-from ..joints.actuator import DEFAULT_TORQUE_LIMIT, TorqueLimited
+from ..joints.actuator import TorqueLimited
 from ..joints.cable import DEFAULT_SLACK_RATIO, CableJoints
+from ..joints.servo import Robot, resolve_robot
 from ..provenance import provenance
 from ..validation import check_int, check_nonnegative, check_positive
 
@@ -141,8 +143,14 @@ class ObstacleConfig:
         Cycles to simulate; None: enough to reach the pillars at the free speed, plus the
         10-cycle window and 2 (at most 200).
     steps_per_cycle : int
+    robot : str, Path or Robot
+        How the cables are driven (:mod:`swimkit.joints.servo`): ``"paper"`` (default: one
+        2XL430-W250 axis per cable through a 9.5 mm spool and a 2 cm moment arm; spools that lag,
+        stall and are back-driven), ``"ideal"`` (cables at their commanded lengths), or a TOML file.
     torque_limit : float or None
-        Actuator stall torque, N m (None: no limit).
+        The older idealisation: a stall torque at the joint, N m, with a servo that yields past
+        it (:class:`~swimkit.joints.TorqueLimited`); only with ideal spools (``robot="ideal"``).
+        None (default): no such limit.
     stiffness, onset, friction, step_cap : float
         The contact law (:class:`~swimkit.environment.contact.PillarContact`).
     k_skin, k_cable, slack_ratio : float or None
@@ -172,7 +180,8 @@ class ObstacleConfig:
     seed: int = 0
     cycles: int | None = None
     steps_per_cycle: int = 200
-    torque_limit: float | None = DEFAULT_TORQUE_LIMIT
+    robot: str | Path | Robot = "paper"
+    torque_limit: float | None = None
     stiffness: float = DEFAULT_STIFFNESS
     onset: float = DEFAULT_ONSET
     friction: float = DEFAULT_FRICTION
@@ -195,8 +204,13 @@ class ObstacleConfig:
         if self.cycles is not None:
             check_int("cycles", self.cycles, 1, 10000)
         check_int("steps_per_cycle", self.steps_per_cycle, 16, 100000)
+        object.__setattr__(self, "robot", resolve_robot(self.robot))
         if self.torque_limit is not None:
             check_positive("torque_limit", self.torque_limit, "N m")
+            if self.robot.servo is not None:
+                raise InputError(f"torque_limit (a limit at the joint) applies to ideal spools only; the robot "
+                                 f"{self.robot.name!r} has spool servos, which limit the cables themselves "
+                                 "(use robot='ideal' with torque_limit)", "torque_limit")
         nj = self.swimmer.n_joints
         if self.command.n_joints != nj:
             raise InputError(f"the command has {self.command.n_joints} joints but the body has {self.swimmer.n_links} "
@@ -233,7 +247,8 @@ class ObstacleConfig:
         limit = None if self.joint_limit_deg is None else math.radians(self.joint_limit_deg)
         ref = self.command if self.cable_reference is None else self.cable_reference
         j = CableJoints.for_command(ref, np.full(n, float(self.G)), medium, body.link_length,
-                                    slack_ratio=self.slack_ratio, joint_limit=limit, **kw)
+                                    slack_ratio=self.slack_ratio, joint_limit=limit, **self.robot.cable_kwargs(),
+                                    **kw)
         return j if self.torque_limit is None else TorqueLimited(j, self.torque_limit)
 
     def contact(self, layout, medium) -> PillarContact:
@@ -245,6 +260,7 @@ class ObstacleConfig:
                 "layout": self.layout if isinstance(self.layout, str) else self.layout.name,
                 "pillar_diameter_m": self.pillar_diameter, "spacing_m": self.spacing, "seed": self.seed,
                 "cycles": self.cycles, "steps_per_cycle": self.steps_per_cycle,
+                "robot": self.robot.describe(),
                 "torque_limit_N_m": self.torque_limit, "contact_stiffness_N_per_m": self.stiffness,
                 "contact_onset_m": self.onset, "friction": self.friction, "step_cap_m": self.step_cap,
                 "k_skin_N_m_per_rad": self.k_skin, "k_cable_N_m_per_rad": self.k_cable,
@@ -339,7 +355,15 @@ def evaluate_run(traj, row: int, free, free_row: int, layout: PillarLayout, cont
     # saturation
     sat_frac, sat_int, saturated = list(zeros), [[] for _ in range(nj)], False
     joints = traj.joints
-    if isinstance(joints, TorqueLimited):
+    if traj.spool is not None:  # a joint is saturated while a spool of its cables is stalled
+        st = traj.actuation(discard=0).stalled[row]
+        sat = st[:, 0::2] | st[:, 1::2]
+        sat_frac = [float(v) for v in sat.mean(axis=0)]
+        sat_int = [_intervals(sat[:, j], t) for j in range(sat.shape[1])]
+        for k in range(ncyc):
+            if np.any(sat[k * n:(k + 1) * n].mean(axis=0) > SATURATION_FRACTION):
+                saturated = True
+    elif isinstance(joints, TorqueLimited):
         sat = joints.take(np.array([row])).saturated(alpha[None], traj.psi[row][None])[0] if joints.batch_size \
             else joints.saturated(alpha, traj.psi[row])
         sat_frac = [float(v) for v in sat.mean(axis=0)]

@@ -138,6 +138,8 @@ def simulate(body: Body, medium: Medium, joints: JointModel, command: Gait | lis
     if term_force > 0:  # the residual is measured against the larger of the medium's and the terms' forces
         force_scale = np.maximum(force_scale, term_force * np.array([1.0, 1.0, body.body_length]))
     rigid = joints.is_rigid
+    servo = getattr(joints, "servo", None) is not None
+    spool = None
     if rigid:
         if alpha0 is not None:
             raise InputError("alpha0 cannot be set for rigid joints: the shape is the command")
@@ -158,9 +160,10 @@ def simulate(body: Body, medium: Medium, joints: JointModel, command: Gait | lis
         body_spec, medium_spec, term_spec = body.kernel_spec(), medium.kernel_spec(), pack_terms(terms)
         joint_spec = (joints.kernel_spec(nb, nj) if not rigid else no_joints(nj))
         record = (np.empty((nb, n + 1, nj)), np.empty((nb, n + 1)), np.zeros((nb, n + 1), dtype=np.int64))
+        spool = _initial_spools(joints, psi, n) if servo else None
         compiled.integrate(body_spec, medium_spec, joint_spec, term_spec, t, alpha, qs, pose, psi,
                            np.ascontiguousarray(psi_dot[:, 0]), method, force_scale, scale, s, rigid, progress,
-                           record=record)
+                           record=record, spool=spool)
         torques, dissipation = compiled.outputs(body_spec, medium_spec, term_spec, t, alpha, qs, pose, s, record)
     else:
         generic.integrate(body, medium, joints, terms, t, alpha, qs, pose, psi, psi_dot[:, 0].copy(), method,
@@ -178,7 +181,18 @@ def simulate(body: Body, medium: Medium, joints: JointModel, command: Gait | lis
                       joint_torques=torques, dissipation=dissipation, engagement=engagement, period=period,
                       steps_per_cycle=steps_per_cycle, body_length=body.body_length, provenance=attrs, body=body,
                       medium=medium, joints=joints, command=tuple(command) if isinstance(command, list) else command,
-                      force_terms=terms)
+                      force_terms=terms, spool=spool)
+
+
+def _initial_spools(joints: CableJoints, psi: np.ndarray, n: int) -> np.ndarray:
+    """The spool bounds (B, n + 1, 2 nj) rad, the first state at the commanded region of ``psi(0)``
+    (the spools start at their commands): ``[..., 2 i]`` upper, ``[..., 2 i + 1]`` lower."""
+    nb, _, nj = psi.shape
+    lo, hi = joints.region(psi[:, 0])
+    spool = np.zeros((nb, n + 1, 2 * nj))
+    spool[:, 0, 0::2] = hi
+    spool[:, 0, 1::2] = lo
+    return spool
 
 
 def _outputs(body: Body, medium: Medium, terms: tuple, t: np.ndarray, alpha: np.ndarray, qs: np.ndarray,

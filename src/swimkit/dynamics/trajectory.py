@@ -80,6 +80,10 @@ class Trajectory:
     command : Gait, tuple of Gait (one per batch row) or None
     force_terms : tuple
         Extra force terms of the simulation (empty by default).
+    spool : array (B, n, 2 n_joints) or None
+        The cables' spool bounds, rad (cable joints with spool servos only): ``[..., 2 i]`` the
+        bound the left cable's spool sets from above on joint i + 1, ``[..., 2 i + 1]`` the right
+        cable's from below (:meth:`actuation` turns them into tensions, lags, stalls, currents).
 
     ``None`` objects mean unknown: a trajectory built by hand, or loaded from a file in which an
     object could only be described (a callable medium or joint law, see :mod:`swimkit.io.objects`).
@@ -103,6 +107,7 @@ class Trajectory:
     joints: JointModel | None = None
     command: Gait | tuple | None = None
     force_terms: tuple = ()
+    spool: np.ndarray | None = None
 
     @property
     def frame(self) -> str | None:
@@ -134,6 +139,13 @@ class Trajectory:
         from ..analysis.energetics import power_series
 
         return power_series(self)
+
+    def actuation(self, discard: int = 2):
+        """The cables' tensions, spool lags, stalls, motor currents and powers
+        (:func:`swimkit.dynamics.actuation.cable_actuation`); cable joints only."""
+        from .actuation import cable_actuation
+
+        return cable_actuation(self, discard=discard)
 
     def cycle_motion(self) -> np.ndarray:
         """Net motion of each cycle in its start-of-cycle body frame, (B, n_cycles, 3) (m, m, rad)."""
@@ -199,6 +211,12 @@ class Trajectory:
             data["engagement"] = (("batch", "time", "joint"), self.engagement,
                                   {"units": "1", "long_name": "cable engagement: +1 lower-bound (right) cable "
                                    "taut, -1 upper (left), 0 slack, 2 both"})
+        if self.spool is not None:
+            coords["cable"] = ("cable", np.arange(1, 2 * nj + 1),
+                               {"units": "1", "long_name": "cable number: 2 i - 1 the left, 2 i the right cable of joint i"})
+            data["spool"] = (("batch", "time", "cable"), self.spool,
+                             {"units": "rad", "long_name": "joint-angle bound set by each cable's spool servo (left "
+                              "cables from above, right cables from below)"})
         frame = self.frame
         attrs = {"swimkit_format": FILE_FORMAT,
                  "frame": "unknown" if frame is None else frame,
@@ -235,7 +253,8 @@ class Trajectory:
                    provenance=json.loads(ds.attrs.get("provenance_json", "{}")),
                    body=from_json(ds.attrs["body_json"]), medium=from_json(ds.attrs["medium_json"]),
                    joints=from_json(ds.attrs["joints_json"]), command=command,
-                   force_terms=tuple(force_terms) if isinstance(force_terms, tuple) else ())
+                   force_terms=tuple(force_terms) if isinstance(force_terms, tuple) else (),
+                   spool=np.asarray(ds["spool"].values) if "spool" in ds else None)
 
     def to_netcdf(self, path) -> None:
         """Write :meth:`to_dataset` as netCDF-4 (h5netcdf engine). The same trajectory gives the

@@ -174,7 +174,8 @@ def integrate(body_spec, medium_spec, joint_spec, term_spec, t: np.ndarray, alph
               pose: np.ndarray, psi: np.ndarray, psi_dot0: np.ndarray, method: str, scale0: np.ndarray,
               scale: np.ndarray, settings: SolverSettings, rigid: bool,
               progress: Callable[[int, int], None] | None = None, chunk: int | None = None,
-              record: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None) -> None:
+              record: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None,
+              spool: np.ndarray | None = None) -> None:
     """Run the time loop of a batch in place.
 
     Compliant (``rigid`` False): ``alpha[:, 0]`` holds the initial shape, ``psi`` (B, n + 1, nj) the
@@ -182,7 +183,9 @@ def integrate(body_spec, medium_spec, joint_spec, term_spec, t: np.ndarray, alph
     start). Rigid: ``alpha`` and ``qs[..., 3:]`` hold the prescribed shape and shape velocity;
     fills ``qs[..., :3]`` and ``pose``. ``progress(step, n)`` is called per chunk of steps.
     ``record``: ``(torques, dissipation, filled)`` (B, n + 1, ...) for :func:`outputs`, into which
-    the compliant steps write the outputs they already computed (``filled`` 1 there).
+    the compliant steps write the outputs they already computed (``filled`` 1 there). ``spool``
+    (B, n + 1, 2 nj): the cables' spool bounds (rad), ``spool[:, 0]`` given, filled by the time
+    loop for joints with spool servos.
     """
     nb, n1, nj = alpha.shape
     n = n1 - 1
@@ -200,6 +203,8 @@ def integrate(body_spec, medium_spec, joint_spec, term_spec, t: np.ndarray, alph
     if record is None:
         record = (np.empty((nb, n1, nj)), np.empty((nb, n1)), np.zeros((nb, n1), dtype=np.int64))
     torques, dissipation, filled = record
+    if spool is None:
+        spool = np.zeros((nb, n1, 2 * nj))
     k = 0
     while k < n:
         k1 = min(n, k + chunk)
@@ -210,7 +215,8 @@ def integrate(body_spec, medium_spec, joint_spec, term_spec, t: np.ndarray, alph
         else:
             fn = (lambda b0, b1, k=k, k1=k1: stepper.run_compliant(
                 b0, b1, k, k1, method == "bdf2", h, t, alpha, qs, pose, psi, psi_dot0, sc0, scale, body_spec,
-                medium_spec, joint_spec, term_spec, ks, status, fail_step, fail_norm, torques, dissipation, filled))
+                medium_spec, joint_spec, term_spec, ks, status, fail_step, fail_norm, torques, dissipation, filled,
+                spool))
         split(fn, nb, threads, nb)  # one row a piece: rows are independent, threads balance
         _check(status, fail_step, fail_norm, n, settings, "rigid-joint balance" if rigid else "compliant balance step")
         if progress is not None:

@@ -37,6 +37,7 @@ from ..gaits.serpenoid import SerpenoidGait
 from ..geometry.body import Body
 from ..joints.base import RigidJoints
 from ..joints.cable import CableJoints
+from ..joints.servo import SpoolServo
 from ..joints.springs import LinearSpring
 from ..environment.terms import Tether, WorldForce
 from ..media.granular import GranularMedium
@@ -69,7 +70,7 @@ def registered() -> dict[str, type]:
 
 
 for _cls in (Body, ViscousMedium, GranularMedium, RigidJoints, LinearSpring, CableJoints, CircleGait, FourierGait,
-             SampledGait, SerpenoidGait, ReversedGait, WorldForce, Tether):
+             SampledGait, SerpenoidGait, ReversedGait, WorldForce, Tether, SpoolServo):
     register(_cls)
 
 

@@ -42,6 +42,9 @@ class TorqueLimited(JointModel):
         if self.joints.is_rigid or type(self.joints).kernel_spec is JointModel.kernel_spec:
             raise InputError(f"a torque limit needs a compliant joint model with a compiled law (LinearSpring or "
                              f"CableJoints), got {type(self.joints).__name__}", "joints")
+        if getattr(self.joints, "servo", None) is not None:
+            raise InputError("a torque limit at the joint cannot be combined with spool servos (they limit the "
+                             "cables' tension themselves): use servo=None or drop the TorqueLimited wrapper", "joints")
 
     @property
     def batch_size(self) -> int | None:

@@ -35,7 +35,8 @@ from ..errors import InputError
 from ..gaits.base import Gait
 from ..media.base import Medium
 from ..validation import check_nonnegative, check_positive
-from ..kernels.bundles import JOINT_CABLE, JointSpec, kernel_array
+from ..kernels.bundles import JOINT_CABLE, JointSpec, kernel_array, no_servo
+from .servo import SpoolServo
 from .base import JointEnergy, JointModel, compiled_energy, compiled_torque, torque_scale
 
 #: Defaults in units of the medium's torque scale tau_ref = (C_S + C_F) L^2 (granular;
@@ -86,6 +87,13 @@ class CableJoints(JointModel):
     stop_stiffness : float
         Stiffness of the joint stops, N m/rad (default: 20 ``k_cable``, so that a taut cable
         pulling against a stop deflects it by 1/21 of the cable's demand).
+    servo : SpoolServo or None
+        The actuator of each cable (:mod:`swimkit.joints.servo`): a position-controlled servo axis
+        reels it on a spool of ``spool_diameter`` through the moment arm ``pulley_radius``, so
+        that each cable's bound is a state that lags, stalls and is back-driven. None (default):
+        ideal spools, every cable at its commanded length. The static :meth:`torque` and
+        :meth:`stiffness` are the ideal-spool law (the spools at their commands); the spools'
+        state lives in the time loop (:func:`swimkit.simulate`, compiled engine only).
     """
 
     G: np.ndarray | float = 0.0
@@ -98,6 +106,7 @@ class CableJoints(JointModel):
     spool_diameter: float = DEFAULT_SPOOL_DIAMETER
     joint_limit: float | None = None
     stop_stiffness: float | None = None
+    servo: SpoolServo | None = None
 
     def __post_init__(self) -> None:
         G = np.asarray(self.G, float)
@@ -119,6 +128,8 @@ class CableJoints(JointModel):
         if self.stop_stiffness is None:
             object.__setattr__(self, "stop_stiffness", STOP_STIFFNESS_REL * float(self.k_cable))
         check_positive("stop_stiffness", self.stop_stiffness, "N m/rad")
+        if self.servo is not None and not isinstance(self.servo, SpoolServo):
+            raise InputError(f"servo must be a SpoolServo or None, got {type(self.servo).__name__}", "servo")
         G.setflags(write=False)
         amp.setflags(write=False)
         object.__setattr__(self, "G", G)
@@ -201,8 +212,16 @@ class CableJoints(JointModel):
         G = kernel_array(np.broadcast_to(self.G, (batch,)))
         amp = kernel_array(np.broadcast_to(self.amplitude, (n_joints,)))
         stop = 0.0 if self.joint_limit is None else float(self.joint_limit)
+        servo = no_servo() if self.servo is None else self.servo.kernel_params(0.5 * self.spool_diameter,
+                                                                                self.pulley_radius)
         return JointSpec(JOINT_CABLE, np.zeros((1, n_joints, n_joints)), G, amp, float(self.k_skin),
-                         float(self.k_cable), float(self.slack_ratio), stop, float(self.stop_stiffness))
+                         float(self.k_cable), float(self.slack_ratio), stop, float(self.stop_stiffness), 0.0, servo)
+
+    def static(self) -> "CableJoints":
+        """The same scheme with ideal spools (``servo`` None)."""
+        from dataclasses import replace
+
+        return self if self.servo is None else replace(self, servo=None)
 
     def torque(self, alpha: np.ndarray, psi: np.ndarray) -> np.ndarray:
         return self._law(alpha, psi)[0]
@@ -260,4 +279,5 @@ class CableJoints(JointModel):
                 "k_skin_N_m_per_rad": self.k_skin, "k_cable_N_m_per_rad": self.k_cable,
                 "slack_ratio": self.slack_ratio, "pulley_radius_m": self.pulley_radius,
                 "nominal_length_m": self.nominal_length, "spool_diameter_m": self.spool_diameter,
-                "joint_limit_rad": self.joint_limit, "stop_stiffness_N_m_per_rad": self.stop_stiffness}
+                "joint_limit_rad": self.joint_limit, "stop_stiffness_N_m_per_rad": self.stop_stiffness,
+                "servo": None if self.servo is None else self.servo.describe()}

@@ -9,7 +9,7 @@ from typing import Callable
 import numpy as np
 
 from ..errors import InputError
-from ..kernels.bundles import JOINT_SPRING, JointSpec, kernel_array
+from ..kernels.bundles import JOINT_SPRING, JointSpec, kernel_array, no_servo
 from .base import JointEnergy, JointModel, compiled_energy, compiled_torque
 
 
@@ -75,7 +75,7 @@ class LinearSpring(JointModel):
     def kernel_spec(self, batch: int, n_joints: int) -> JointSpec:
         """The compiled law's bundle for ``batch`` rows."""
         K = kernel_array(np.broadcast_to(self.K, (batch, n_joints, n_joints)))
-        return JointSpec(JOINT_SPRING, K, np.zeros(batch), np.ones(n_joints), 0.0, 0.0, 1.0, 0.0, 0.0)
+        return JointSpec(JOINT_SPRING, K, np.zeros(batch), np.ones(n_joints), 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, no_servo())
 
     def torque(self, alpha: np.ndarray, psi: np.ndarray) -> np.ndarray:
         return compiled_torque(self.kernel_spec(self.batch_size or 1, self.K.shape[-1]), self.batch_size, alpha, psi)[0]

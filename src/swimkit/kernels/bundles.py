@@ -28,6 +28,15 @@ FRAME_MIDDLE = 1
 #: Length of a row of :attr:`TermSpec.params`.
 TERM_PARAMS = 8
 
+#: Layout of :attr:`JointSpec.servo` (a spool servo per cable, in joint units).
+SERVO_W_MAX = 0       # rad/s: the spool's no-load speed as a rate of its cable's bound angle
+SERVO_TAU_STALL = 1   # N m: the taut cable's torque on the joint at the motor's stall torque
+SERVO_TAU_BD = 2      # N m: the torque past which the gear train is back-driven
+SERVO_C_BD = 3        # N m s/rad: back-drive damping (pay-out rate (tau - tau_bd) / c_bd)
+SERVO_KP = 4          # 1/s: position-loop gain (demanded rate kp * error, capped at w_max)
+SERVO_BAND = 5        # 1: relative width of the C1 smoothing of the envelope's switches
+SERVO_PARAMS = 6
+
 # --- status codes of a solve or a trajectory row --------------------------------------------
 OK = 0
 FAIL_INITIAL = 1
@@ -78,6 +87,12 @@ class JointSpec(NamedTuple):
     ``stop`` > 0 adds hard joint stops at +-stop rad, one-sided springs of ``stop_stiffness``.
     ``tau_max`` > 0 saturates the torque each actuator delivers (N m; :func:`.laws.torque_limit`):
     the whole spring torque, the cable part of the cable scheme (the skin acts beside the motor).
+    ``servo`` (SERVO_PARAMS,) drives each cable of the cable scheme from its own spool servo when
+    ``servo[SERVO_W_MAX]`` > 0 (:func:`.laws.servo_cable_torques`; the spool's state is then carried
+    by the time loop), in joint units: the spool's top speed as a rate of the cable's bound (rad/s),
+    the stall and back-drive torques the taut cable exerts on the joint (N m), the back-drive
+    damping (N m s/rad), the position loop's gain (1/s) and the relative width of the smoothing
+    bands; zeros: no servo (the cables at their commanded lengths).
     """
 
     kind: int
@@ -89,7 +104,8 @@ class JointSpec(NamedTuple):
     slack_ratio: float
     stop: float
     stop_stiffness: float
-    tau_max: float = 0.0
+    tau_max: float
+    servo: np.ndarray
 
 
 class TermSpec(NamedTuple):
@@ -130,7 +146,12 @@ def no_terms() -> TermSpec:
 def no_joints(n_joints: int) -> JointSpec:
     """A joint bundle for solves that do not use the joint law (prescribed shapes, rigid joints)."""
     return JointSpec(JOINT_SPRING, np.zeros((1, n_joints, n_joints)), np.zeros(1), np.ones(n_joints), 0.0, 0.0,
-                     1.0, 0.0, 0.0)
+                     1.0, 0.0, 0.0, 0.0, no_servo())
+
+
+def no_servo() -> np.ndarray:
+    """The :attr:`JointSpec.servo` of joints without spool servos."""
+    return np.zeros(SERVO_PARAMS)
 
 
 class Workspace(NamedTuple):
@@ -149,6 +170,8 @@ class Workspace(NamedTuple):
     evaluated, so that ``phi`` belongs to it). Newton: ``r`` .. ``rhs``. The step loops: ``xs``
     .. ``uxs``; ``guide`` (2,) the viscous guide's coefficients. ``tja`` (P, nj): the force terms'
     Jacobian in the shape (a compliant step chains it through ``d alpha / d alpha_dot = dt``).
+    ``spool`` (2 nj,): the spool servos' bounds at the last joint-law evaluation; ``uspool`` (2 nj,)
+    their state through the substeps of a step.
     """
 
     ds: np.ndarray
@@ -195,6 +218,8 @@ class Workspace(NamedTuple):
     uxs: np.ndarray
     guide: np.ndarray
     tja: np.ndarray
+    spool: np.ndarray
+    uspool: np.ndarray
 
 
 class StepContext(NamedTuple):
@@ -206,6 +231,8 @@ class StepContext(NamedTuple):
     g_prev, xi_prev, hp : the pose inside the step, ``g = g_prev exp(hp (xi_prev + xi))``
     (``hp`` = 0: the pose is ``g_prev``).
     time : s, passed to the force terms. creep : multiplier of the medium's creep speed.
+    spool0, hs : the spool servos' bounds at the start of the step (2 nj,) rad and the length of
+    their backward-Euler step, s (joints with servos only; otherwise unused).
     """
 
     mode: int
@@ -218,3 +245,5 @@ class StepContext(NamedTuple):
     hp: float
     time: float
     creep: float
+    spool0: np.ndarray
+    hs: float

@@ -262,3 +262,129 @@ def joint_energy_law(joints, row, alpha, psi, act):
     """:func:`joint_energy` of batch row ``row`` with the fields of the joint bundle."""
     return joint_energy(joints.kind, joints.K, joints.G, joints.amplitude, joints.k_skin, joints.k_cable,
                         joints.slack_ratio, joints.stop, joints.stop_stiffness, row, alpha, psi, act)
+
+
+# --- spool servos: each cable reeled by its own position-controlled, non-back-drivable motor ---
+
+#: Iterations of the spool's local backward-Euler solve (safeguarded Newton; 3 to 6 are typical).
+SPOOL_MAX_ITER = 60
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def soft_relu(x, eps):
+    """C1 rounded ``max(x, 0)`` and its slope: exact outside ``|x| < eps``, ``(x + eps)^2 / (4 eps)``
+    inside."""
+    if x >= eps:
+        return x, 1.0
+    if x <= -eps:
+        return 0.0, 0.0
+    return (x + eps) * (x + eps) / (4.0 * eps), (x + eps) / (2.0 * eps)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def spool_rate(s, alpha, s_cmd, k_cable, servo):
+    """Pay-out rate ``v`` (rad/s) of a spool whose cable bounds the joint from above at ``s`` (the
+    cable is taut for ``alpha > s``; reeling in lowers ``s``), commanded to ``s_cmd``; returns
+    ``(v, dv/ds, dv/dalpha, tension torque)``.
+
+    The position loop asks ``u = w S(kp (s_cmd - s) / w)`` (:func:`saturate`, ``w`` the no-load
+    rate); the motor's envelope allows no rate below the floor ``v_f(tau) = -w (1 - tau /
+    tau_stall)_+ + (tau - tau_bd)_+ / c_bd`` of the cable's torque ``tau = k_cable (alpha - s)_+``:
+    the torque-speed line while reeling in, holding (stalled) between stall and back-drive, paid
+    out past back-drive. ``v = max(u, v_f)``, C1: the corners of ``v_f`` rounded over ``band``
+    of their torque, the max by a one-sided ramp of width ``band w`` (exactly ``v_f`` wherever the
+    envelope binds; ``u - band w / 2`` wherever the loop is free)."""
+    w = servo[0]
+    ts = servo[1]
+    tb = servo[2]
+    cb = servo[3]
+    kp = servo[4]
+    band = servo[5]
+    sv, ds = saturate(kp * (s_cmd - s) / w)
+    u = w * sv
+    du_ds = -kp * ds
+    stretch = alpha - s
+    taut = stretch > 0.0
+    tau = k_cable * stretch if taut else 0.0
+    f1, d1 = soft_relu(1.0 - tau / ts, band)
+    f2, d2 = soft_relu((tau - tb) / tb, band)
+    vf = -w * f1 + (tb / cb) * f2
+    dvf = w * d1 / ts + d2 / cb
+    # v = v_f + rho(u - v_f), rho the C1 ramp: 0 below 0 (the envelope binds: exactly v_f, so a
+    # stalled spool holds without creep), x^2 / (2 eps) up to eps, x - eps / 2 beyond (tracking,
+    # offset by eps / 2: the position loop then settles eps / (2 kp) from its command)
+    eps = band * w
+    d = u - vf
+    if d >= eps:
+        v, a = u - 0.5 * eps, 1.0
+    elif d <= 0.0:
+        v, a = vf, 0.0
+    else:
+        v = vf + d * d / (2.0 * eps)
+        a = d / eps
+    dtau = k_cable if taut else 0.0
+    return v, a * du_ds - (1.0 - a) * dvf * dtau, (1.0 - a) * dvf * dtau, tau
+
+
+@njit(cache=True, error_model="numpy")
+def spool_step(s0, hs, alpha, s_cmd, k_cable, servo):
+    """One backward-Euler step of length ``hs`` (s) of an upper-bound spool from ``s0`` (rad) at
+    joint angle ``alpha`` and command ``s_cmd``: the root of ``R(s) = s - s0 - hs v(s)``, which
+    increases with ``s`` (``dR/ds >= 1``), by Newton kept inside a bracket. Returns ``(s, ds/dalpha,
+    tension torque)``; ``hs`` = 0 keeps ``s0``."""
+    if hs <= 0.0:
+        v, dvs, dva, tau = spool_rate(s0, alpha, s_cmd, k_cable, servo)
+        return s0, 0.0, tau
+    v0, dvs, dva, tau = spool_rate(s0, alpha, s_cmd, k_cable, servo)
+    w = servo[0]
+    lo = s0 - 1.5 * hs * w
+    hi = s0 + hs * max(v0, 0.0) + 1e-12 * (1.0 + abs(s0))
+    s = min(max(s0 + hs * v0, lo), hi)
+    tol = 1e-14 * (1.0 + abs(s0) + hs * w)
+    for _ in range(SPOOL_MAX_ITER):
+        v, dvs, dva, tau = spool_rate(s, alpha, s_cmd, k_cable, servo)
+        r = s - s0 - hs * v
+        dr = 1.0 - hs * dvs
+        if r > 0.0:
+            hi = s
+        else:
+            lo = s
+        if abs(r) <= tol:
+            break
+        nxt = s - r / dr
+        if nxt <= lo or nxt >= hi:
+            nxt = 0.5 * (lo + hi)
+        s = nxt
+    v, dvs, dva, tau = spool_rate(s, alpha, s_cmd, k_cable, servo)
+    return s, hs * dva / (1.0 - hs * dvs), tau
+
+
+@njit(cache=True, error_model="numpy")
+def servo_cable_torques(G, amplitude, k_skin, k_cable, slack_ratio, servo, row, alpha, psi, spool0, hs, spool,
+                        tau, kmat):
+    """The cable scheme of batch row ``row`` with each cable reeled by a spool servo: skin
+    ``-k_skin alpha`` plus each taut cable's one-sided spring ``k_cable`` against its spool's bound,
+    the spools advanced by one backward-Euler step of ``hs`` s from ``spool0`` (2 nj,) toward the
+    commanded bounds of :func:`cable_region` (:func:`spool_step`); the new bounds into ``spool``:
+    ``spool[2 i]`` the upper bound (left cable), ``spool[2 i + 1]`` the lower (right cable), rad.
+    ``kmat`` includes the spools' response to the joint angle (the consistent tangent)."""
+    nj = alpha.shape[0]
+    Gr = G[row]
+    for i in range(nj):
+        for j in range(nj):
+            kmat[i, j] = 0.0
+        lo, hi = cable_region(Gr, amplitude[i], slack_ratio, psi[i])
+        al = alpha[i]
+        # the upper-bound (left) cable
+        su, dsu, tu = spool_step(spool0[2 * i], hs, al, hi, k_cable, servo)
+        # the lower-bound (right) cable, mirrored: s' = -s, alpha' = -alpha
+        sl, dsl, tl = spool_step(-spool0[2 * i + 1], hs, -al, -lo, k_cable, servo)
+        spool[2 * i] = su
+        spool[2 * i + 1] = -sl
+        tau[i] = -k_skin * al - tu + tl
+        k = k_skin
+        if al > su:
+            k += k_cable * (1.0 - dsu)
+        if -al > sl:
+            k += k_cable * (1.0 - dsl)
+        kmat[i, i] = k

@@ -23,7 +23,7 @@ from numba import njit
 from .balance import medium_jacobian, medium_pass, shape_velocity_part, term_residual
 from .bundles import JOINT_SPRING, MODE_COMPLIANT
 from .geometry import chain_geometry
-from .laws import cable_torques, joint_stops, spring_torques, torque_limit
+from .laws import cable_torques, joint_stops, servo_cable_torques, spring_torques, torque_limit
 from .linalg import least_squares_step, scaled_norm, solve_small
 
 
@@ -57,6 +57,7 @@ def solve(ctx, body, medium, joints, terms, settings, ws, x, scale):
     alpha, tau, kmat = ws.alpha, ws.tau, ws.kmat
     g, tval, tjq, tjg, tja, phi, mstate = ws.g, ws.tval, ws.tjq, ws.tjg, ws.tja, ws.phi, ws.mstate
     jtmax = joints.tau_max
+    jservo, spool0, hs, wspool = joints.servo, ctx.spool0, ctx.hs, ws.spool
     nl, L, rr = body.n_links, body.link_length, 0.5 * body.diameter
     r, J, tr, tJ, step, tx, bx, br = ws.r, ws.J, ws.tr, ws.tJ, ws.step, ws.tx, ws.bx, ws.br
     lu, rhs = ws.lu, ws.rhs
@@ -94,6 +95,9 @@ def solve(ctx, body, medium, joints, terms, settings, ws, x, scale):
             mstate[0] = diss
             if jkind == JOINT_SPRING:
                 spring_torques(jK, row, alpha, target, tau, kmat)
+            elif jservo[0] > 0.0:  # the spools advance over the step with the shape
+                servo_cable_torques(jG, jamp, jks, jkc, jslack, jservo, row, alpha, target, spool0, hs, wspool,
+                                    tau, kmat)
             else:
                 cable_torques(jG, jamp, jks, jkc, jslack, row, alpha, target, tau, kmat)
             if jtmax > 0.0:

@@ -42,6 +42,7 @@ from .bundles import (FAIL_INITIAL, FAIL_STEP, MEDIUM_GRANULAR, MEDIUM_VISCOUS, 
                       MODE_PRESCRIBED, OK, TERM_PARAMS, TERM_PILLARS, MediumSpec, StepContext, TermSpec,
                       Workspace)
 from .geometry import chain_geometry, element_lengths, element_offsets, n_elements, n_segments, segment_starts
+from .laws import servo_cable_torques
 from .linalg import copy1
 from .newton import solve
 from .terms import add_terms, closest_on_link, pillar_gap
@@ -69,13 +70,13 @@ def workspace(body, guide_drag_ratio):
                      np.zeros((npar, npar)), np.zeros(npar),
                      np.zeros(npar), np.zeros(npar), np.zeros(npar), np.zeros(nj), np.zeros(nj), np.zeros(3),
                      np.zeros(3), np.zeros(nj), np.zeros(nj), np.zeros(3), np.zeros(3), np.zeros(npar), guide,
-                     np.zeros((npar, nj)))
+                     np.zeros((npar, nj)), np.zeros(2 * nj), np.zeros(2 * nj))
 
 
 @njit(cache=True)
 def with_creep(ctx, creep):
     return StepContext(ctx.mode, ctx.base, ctx.dt, ctx.target, ctx.row, ctx.g_prev, ctx.xi_prev, ctx.hp,
-                       ctx.time, creep)
+                       ctx.time, creep, ctx.spool0, ctx.hs)
 
 
 @njit(cache=True)
@@ -120,13 +121,15 @@ def solve_state(ctx, body, medium, joints, terms, settings, ws, x, scale, warm):
 
 @njit(cache=True)
 def compliant_row(row, k0, k1, bdf2, h, t, alpha, qs, pose, psi, psi_dot0, scale0, scale, body, medium, joints,
-                  terms, settings, ws, status, fail_step, fail_norm, torques, dissipation, filled):
+                  terms, settings, ws, status, fail_step, fail_norm, torques, dissipation, filled, spool):
     """Advance compliant trajectory ``row`` over steps k0..k1-1 (arrays (B, n + 1, ...) in place).
 
     With k0 == 0 it first sets ``qs[row, 0]``, the first step's guess: the body velocity at
     ``alpha[row, 0]`` moving with ``psi_dot0[row]``. A step whose solve ended on its last
     evaluation also records the state's outputs (as :func:`state_outputs`, the same numbers):
-    ``torques[row, k + 1]``, ``dissipation[row, k + 1]``, ``filled[row, k + 1] = 1``.
+    ``torques[row, k + 1]``, ``dissipation[row, k + 1]``, ``filled[row, k + 1] = 1``. ``spool`` (B, n
+    + 1, 2 nj): the spool servos' bounds (``spool[row, 0]`` given), advanced by backward Euler
+    over each step (joints with servos; untouched otherwise).
     """
     nj = alpha.shape[2]
     npar = 3 + nj
@@ -139,7 +142,7 @@ def compliant_row(row, k0, k1, bdf2, h, t, alpha, qs, pose, psi, psi_dot0, scale
         for j in range(nj):
             base[j] = alpha[row, 0, j]
             target[j] = psi_dot0[row, j]
-        ctx = StepContext(MODE_PRESCRIBED, base, 0.0, target, row, zero3, zero3, 0.0, t[0], 1.0)
+        ctx = StepContext(MODE_PRESCRIBED, base, 0.0, target, row, zero3, zero3, 0.0, t[0], 1.0, ws.spool, 0.0)
         set_geometry(body, base, ws)
         conv, norm = solve_state(ctx, body, medium, joints, empty_terms(), settings, ws, x, scale0, False)
         if not conv:
@@ -161,10 +164,11 @@ def compliant_row(row, k0, k1, bdf2, h, t, alpha, qs, pose, psi, psi_dot0, scale
             target[j] = psi[row, k + 1, j]
         be = with_pillars and k > 0 and near_pillar(terms, body, ws, alpha[row, k], pose[row, k], qs[row, k], h)
         if k == 0 or be:  # backward-Euler pose (first step; near a pillar: L-stable for the stiff contact)
-            ctx = StepContext(MODE_COMPLIANT, base, dt, target, row, pose[row, k], zero3, h, t[k + 1], 1.0)
+            ctx = StepContext(MODE_COMPLIANT, base, dt, target, row, pose[row, k], zero3, h, t[k + 1], 1.0,
+                              spool[row, k], h)
         else:
             ctx = StepContext(MODE_COMPLIANT, base, dt, target, row, pose[row, k], qs[row, k, :3], 0.5 * h,
-                              t[k + 1], 1.0)
+                              t[k + 1], 1.0, spool[row, k], h)
         # 1. the extrapolated guess; 2. the previous step's velocity; 3. continuation in v0
         for i in range(npar):
             x[i] = qs[row, 0, i] if k == 0 else 2.0 * qs[row, k, i] - qs[row, k - 1, i]
@@ -183,8 +187,9 @@ def compliant_row(row, k0, k1, bdf2, h, t, alpha, qs, pose, psi, psi_dot0, scale
             step_pose(ctx, x, gnew)
             for i in range(3):
                 pose[row, k + 1, i] = gnew[i]
+            advance_spools(joints, row, alpha[row, k + 1], target, spool[row, k], h, ws, spool[row, k + 1])
             if with_pillars and capped_step(row, k, h, t, alpha, qs, pose, psi, scale, body, medium, joints, terms,
-                                            settings, ws, x):
+                                            settings, ws, x, spool):
                 filled[row, k + 1] = 0
                 continue
             if ws.mstate[1] == 1.0:  # the medium and the terms were last evaluated at x
@@ -194,7 +199,7 @@ def compliant_row(row, k0, k1, bdf2, h, t, alpha, qs, pose, psi, psi_dot0, scale
         # 4. a violent event within one step: backward-Euler substeps
         for m in settings.substeps:
             conv, norm = substeps(row, k, m, h, t, alpha, qs, pose, psi, scale, body, medium, joints, terms,
-                                  settings, ws, x, be)
+                                  settings, ws, x, be, spool)
             if conv:
                 break
         if not conv:
@@ -287,7 +292,7 @@ def near_pillar(terms, body, ws, alpha_k, pose_k, q_k, h):
 
 
 @njit(cache=True)
-def capped_step(row, k, h, t, alpha, qs, pose, psi, scale, body, medium, joints, terms, settings, ws, x):
+def capped_step(row, k, h, t, alpha, qs, pose, psi, scale, body, medium, joints, terms, settings, ws, x, spool):
     """Near a pillar, redo step k of ``row`` (already written at k + 1) by backward-Euler substeps
     so that no point of the body travels more than the pillars' step cap per substep. Returns True
     where the substeps replaced the step (a failed substep sequence keeps the converged step)."""
@@ -297,8 +302,18 @@ def capped_step(row, k, h, t, alpha, qs, pose, psi, scale, body, medium, joints,
         return False
     m = min(MAX_CAP_SUBSTEPS, int(math.ceil(travel / cap)))
     conv, norm = substeps(row, k, m, h, t, alpha, qs, pose, psi, scale, body, medium, joints, terms, settings, ws, x,
-                          True)
+                          True, spool)
     return conv
+
+
+@njit(cache=True)
+def advance_spools(joints, row, alpha_new, psi_new, spool0, hs, ws, out):
+    """The spool servos' bounds after a converged step of ``hs`` s to shape ``alpha_new`` and
+    command ``psi_new``, from ``spool0``, into ``out`` (the same arrays may alias: each joint's
+    pair is read before it is written); nothing without servos."""
+    if joints.servo[0] > 0.0:
+        servo_cable_torques(joints.G, joints.amplitude, joints.k_skin, joints.k_cable, joints.slack_ratio,
+                            joints.servo, row, alpha_new, psi_new, spool0, hs, out, ws.tau, ws.kmat)
 
 
 @njit(cache=True)
@@ -319,13 +334,17 @@ def empty_terms():
 
 
 @njit(cache=True)
-def substeps(row, k, m, h, t, alpha, qs, pose, psi, scale, body, medium, joints, terms, settings, ws, x, be):
+def substeps(row, k, m, h, t, alpha, qs, pose, psi, scale, body, medium, joints, terms, settings, ws, x, be, spool):
     """Step k of ``row`` by ``m`` backward-Euler substeps, the command interpolated linearly, the
     pose composed over the substeps (trapezoidal, or backward Euler with ``be``: near a pillar).
+    The spool servos advance by backward Euler over each substep.
     Writes step k + 1 on success; returns (converged, norm)."""
     nj = alpha.shape[2]
     npar = 3 + nj
     base, target, g, gnew, xi_prev, xs = ws.ubase, ws.utarget, ws.ug, ws.gnew, ws.uxi, ws.uxs
+    us = ws.uspool
+    for i in range(2 * nj):
+        us[i] = spool[row, k, i]
     for j in range(nj):
         base[j] = alpha[row, k, j]
     for i in range(npar):
@@ -341,10 +360,10 @@ def substeps(row, k, m, h, t, alpha, qs, pose, psi, scale, body, medium, joints,
             target[j] = psi[row, k, j] + w * (psi[row, k + 1, j] - psi[row, k, j])
         if be:
             ctx = StepContext(MODE_COMPLIANT, base, dt, target, row, g, ws.zero3, dt, t[k] + w * (t[k + 1] - t[k]),
-                              1.0)
+                              1.0, us, dt)
         else:
             ctx = StepContext(MODE_COMPLIANT, base, dt, target, row, g, xi_prev, 0.5 * dt,
-                              t[k] + w * (t[k + 1] - t[k]), 1.0)
+                              t[k] + w * (t[k + 1] - t[k]), 1.0, us, dt)
         copy1(xs, x)
         conv, norm = solve(ctx, body, medium, joints, terms, settings, ws, x, scale)
         if not conv and medium.kind == MEDIUM_GRANULAR:
@@ -354,6 +373,7 @@ def substeps(row, k, m, h, t, alpha, qs, pose, psi, scale, body, medium, joints,
             return False, norm
         for j in range(nj):
             base[j] = base[j] + dt * x[3 + j]
+        advance_spools(joints, row, base, target, us, dt, ws, us)
         step_pose(ctx, x, gnew)
         for i in range(3):
             g[i] = gnew[i]
@@ -364,6 +384,8 @@ def substeps(row, k, m, h, t, alpha, qs, pose, psi, scale, body, medium, joints,
         qs[row, k + 1, i] = x[i]
     for i in range(3):
         pose[row, k + 1, i] = g[i]
+    for i in range(2 * nj):
+        spool[row, k + 1, i] = us[i]
     return True, norm
 
 
@@ -383,7 +405,8 @@ def prescribed_row(row, k0, k1, h, t, alpha, qs, pose, scale, body, medium, join
         for j in range(nj):
             base[j] = alpha[row, 0, j]
             target[j] = qs[row, 0, 3 + j]
-        ctx = StepContext(MODE_PRESCRIBED, base, 0.0, target, row, pose[row, 0], qs[row, 0, :3], 0.0, t[0], 1.0)
+        ctx = StepContext(MODE_PRESCRIBED, base, 0.0, target, row, pose[row, 0], qs[row, 0, :3], 0.0, t[0], 1.0,
+                          ws.spool, 0.0)
         set_geometry(body, base, ws)
         conv, norm = solve_state(ctx, body, medium, joints, terms, settings, ws, x, scale, False)
         if not conv:
@@ -397,10 +420,11 @@ def prescribed_row(row, k0, k1, h, t, alpha, qs, pose, scale, body, medium, join
             base[j] = alpha[row, k + 1, j]
             target[j] = qs[row, k + 1, 3 + j]
         if with_pillars and near_pillar(terms, body, ws, alpha[row, k], pose[row, k], qs[row, k], h):
-            ctx = StepContext(MODE_PRESCRIBED, base, 0.0, target, row, pose[row, k], ws.zero3, h, t[k + 1], 1.0)
+            ctx = StepContext(MODE_PRESCRIBED, base, 0.0, target, row, pose[row, k], ws.zero3, h, t[k + 1], 1.0,
+                              ws.spool, 0.0)
         else:
             ctx = StepContext(MODE_PRESCRIBED, base, 0.0, target, row, pose[row, k], qs[row, k, :3], 0.5 * h,
-                              t[k + 1], 1.0)
+                              t[k + 1], 1.0, ws.spool, 0.0)
         set_geometry(body, base, ws)
         for i in range(3):
             x[i] = qs[row, k, i]
@@ -421,7 +445,7 @@ def prescribed_row(row, k0, k1, h, t, alpha, qs, pose, scale, body, medium, join
 
 @njit(cache=True, nogil=True)
 def run_compliant(b0, b1, k0, k1, bdf2, h, t, alpha, qs, pose, psi, psi_dot0, scale0, scale, body, medium, joints,
-                  terms, settings, status, fail_step, fail_norm, torques, dissipation, filled):
+                  terms, settings, status, fail_step, fail_norm, torques, dissipation, filled, spool):
     """Rows b0..b1-1 of a compliant batch (releases the GIL: rows may run on threads); the outputs
     of the states whose step ended on its last evaluation (:func:`compliant_row`). ``scale``
     (B, P): each row's residual scale."""
@@ -429,7 +453,8 @@ def run_compliant(b0, b1, k0, k1, bdf2, h, t, alpha, qs, pose, psi, psi_dot0, sc
     for b in range(b0, b1):
         if status[b] == OK:
             compliant_row(b, k0, k1, bdf2, h, t, alpha, qs, pose, psi, psi_dot0, scale0, scale[b], body, medium,
-                          joints, terms, settings, ws, status, fail_step, fail_norm, torques, dissipation, filled)
+                          joints, terms, settings, ws, status, fail_step, fail_norm, torques, dissipation, filled,
+                          spool)
 
 
 @njit(cache=True, nogil=True)
@@ -452,7 +477,8 @@ def body_velocities(b0, b1, alphas, alpha_dots, xis, scale, body, medium, joints
     x = ws.sx
     zero3 = ws.zero3
     for m in range(b0, b1):
-        ctx = StepContext(MODE_PRESCRIBED, alphas[m], 0.0, alpha_dots[m], 0, zero3, zero3, 0.0, 0.0, 1.0)
+        ctx = StepContext(MODE_PRESCRIBED, alphas[m], 0.0, alpha_dots[m], 0, zero3, zero3, 0.0, 0.0, 1.0, ws.spool,
+                          0.0)
         set_geometry(body, alphas[m], ws)
         warm = stride > 0 and m - stride >= b0 and status[m - stride] == OK
         if warm:
@@ -484,7 +510,8 @@ def connection_probes(b0, b1, shapes, alpha_dots, prev, prev2, xis, scale, body,
         pm = prev[m]
         pm2 = prev2[m]
         for d in range(nd):
-            ctx = StepContext(MODE_PRESCRIBED, shapes[m], 0.0, alpha_dots[d], 0, zero3, zero3, 0.0, 0.0, 1.0)
+            ctx = StepContext(MODE_PRESCRIBED, shapes[m], 0.0, alpha_dots[d], 0, zero3, zero3, 0.0, 0.0, 1.0,
+                              ws.spool, 0.0)
             conv = False
             if b0 <= pm < m and status[pm, d] == OK:  # warm start (as solve_state, warm)
                 if b0 <= pm2 < m and status[pm2, d] == OK:
