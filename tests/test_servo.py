@@ -212,3 +212,11 @@ def test_robot_presets_and_files(tmp_path):
         resolve_robot(str(f))
     with pytest.raises(InputError, match="robot must be one of"):
         resolve_robot("nope")
+
+
+def test_power_balance_with_spool_servos(paper_free):
+    """The motors' work per cycle (tension x reel-in speed) equals the work done on the medium
+    (the elastic energy is periodic): the energy balance of docs/energetics.md, through the spools."""
+    e = paper_free.energetics(discard=1)
+    np.testing.assert_allclose(e.actuator_work_per_cycle_j, e.work_per_cycle_j, rtol=0.02)
+    assert np.all(e.work_per_cycle_j > 0)

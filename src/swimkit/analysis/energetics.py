@@ -212,6 +212,8 @@ def power_series(traj) -> PowerSeries:
     actuator power and the elastic energy come from the joint model's potential
     (:meth:`~swimkit.joints.JointModel.energy`) at the stored ``(alpha, psi)`` and the command's
     ``psi_dot``. Rigid joints: one actuator per joint with the joint's power, no elastic energy.
+    Cables on spool servos: each motor's power is its cable's tension times its reel-in speed, and
+    the cables stretch against their spools' bounds (:mod:`swimkit.dynamics.actuation`).
     """
     joints = traj.joints
     if joints is None:
@@ -222,6 +224,10 @@ def power_series(traj) -> PowerSeries:
         act_power = traj.joint_torques * traj.alpha_dot
         energy = np.zeros(traj.alpha.shape[:2])
         names = tuple(f"joint {i + 1}" for i in range(nj))
+    elif traj.spool is not None:  # spool servos: each motor's power is its cable's tension times its reel-in speed
+        act_power = traj.actuation(discard=0).mechanical_power
+        energy = _spool_energy(joints, traj.alpha, traj.spool)
+        names = tuple(f"joint {i + 1} {side} cable" for i in range(nj) for side in ("left", "right"))
     else:
         psi_dot = _command_velocity(traj)
         je = joints.energy(traj.alpha, traj.psi)
@@ -230,6 +236,16 @@ def power_series(traj) -> PowerSeries:
         names = je.actuator_names
     return PowerSeries(t=traj.t, medium_power=traj.dissipation, joint_power=joint_power, actuator_power=act_power,
                        elastic_energy=energy, actuator_names=names)
+
+
+def _spool_energy(joints, alpha: np.ndarray, spool: np.ndarray) -> np.ndarray:
+    """Elastic energy (B, n) J of skin, cables stretched against their spools' bounds and stops."""
+    hi, lo = spool[..., 0::2], spool[..., 1::2]
+    xl, xr = np.maximum(alpha - hi, 0.0), np.maximum(lo - alpha, 0.0)
+    e = 0.5 * joints.k_skin * alpha ** 2 + 0.5 * joints.k_cable * (xl ** 2 + xr ** 2)
+    if joints.joint_limit is not None:
+        e = e + 0.5 * joints.stop_stiffness * np.maximum(np.abs(alpha) - joints.joint_limit, 0.0) ** 2
+    return e.sum(axis=-1)
 
 
 def _per_cycle(values: np.ndarray, k: int, h: float) -> np.ndarray:
