@@ -294,6 +294,9 @@ class ObstacleRun:
     saturation_intervals_s: list
     contact_fraction: float
     window_complete: bool
+    stall_fraction: float | None = None
+    backdriven_fraction: float | None = None
+    peak_cable_tension_n: float | None = None
 
     @property
     def traversed(self) -> bool:
@@ -371,13 +374,17 @@ def evaluate_run(traj, row: int, free, free_row: int, layout: PillarLayout, cont
         for k in range(ncyc):
             if np.any(sat[k * n:(k + 1) * n].mean(axis=0) > SATURATION_FRACTION):
                 saturated = True
+    act = {}
+    if traj.spool is not None or (isinstance(joints, CableJoints) and not isinstance(joints, TorqueLimited)):
+        a = traj.actuation(discard=0).summary(row)
+        act = {k: a[k] for k in ("stall_fraction", "backdriven_fraction", "peak_cable_tension_n")}
     dpc = np.diff(x[::n]) / BL
     kept = dpc[2:] if dpc.size > 2 else dpc
     common = dict(offset_m=float(offset), phase_deg=float(phase_deg), saturated=saturated,
                   free_displacement_per_cycle_bl=free_dx, forward_progress_bl=float((x[-1] - x[0]) / BL),
                   displacement_per_cycle_bl=float(np.mean(kept)), peak_contact_force_n=float(np.max(fsum)),
                   max_penetration_m=pen, saturation_fraction=sat_frac, saturation_intervals_s=sat_int,
-                  contact_fraction=float(np.mean(touching)))
+                  contact_fraction=float(np.mean(touching)), **act)
     if near_idx.size == 0:
         return ObstacleRun(outcome="no-entry", entry_time_s=None, cycles_to_traverse=None, speed_ratio=None,
                            scattering_angle_deg=None, joint_deviation_rms_deg=list(zeros),
@@ -457,7 +464,14 @@ class ObstacleResult:
                                    "speed_ratio", "free_displacement_per_cycle_bl", "forward_progress_bl",
                                    "displacement_per_cycle_bl", "scattering_angle_deg", "peak_contact_force_n",
                                    "max_penetration_m", "joint_deviation_rms_deg", "joint_deviation_max_deg",
-                                   "saturation_fraction", "saturation_intervals_s", "entry_time_s")}
+                                   "saturation_fraction", "saturation_intervals_s", "entry_time_s",
+                                   "stall_fraction", "backdriven_fraction", "peak_cable_tension_n")}
+        joints = self.trajectory.joints
+        inner = joints.joints if isinstance(joints, TorqueLimited) else joints
+        d["joint_torque_limit_n_m"] = (joints.tau_max if isinstance(joints, TorqueLimited)
+                                       else self.config.robot.joint_torque_limit)
+        frac = inner.spool_rate_fraction(self.config.command) if isinstance(inner, CableJoints) else None
+        d["spool_rate_fraction"] = None if frac is None else float(np.max(frac))
         if len(self.runs) > 1:
             d["traversal_probability"] = self.traversal_probability
             d["traversal_probability_stderr"] = self.traversal_probability_stderr
@@ -548,6 +562,33 @@ def run(config: ObstacleConfig, offsets=(0.0,), phases_deg=(0.0,), progress=None
                       phases_deg=phases.tolist())
     return ObstacleResult(config=replace(config, cycles=cycles), layout=layout, runs=runs, trajectory=traj,
                           free=free, elapsed_s=time.perf_counter() - t0, provenance=prov, failures=tuple(failures))
+
+
+def executable(config: ObstacleConfig, margin: float = 0.05) -> ObstacleConfig:
+    """``config`` with its command (and cable reference) slowed, if need be, to the period at which
+    the robot's spools can follow the cables' bounds (their fastest rate ``1 - margin`` of the
+    servos' rate limit); unchanged for ideal spools or a command they can follow. Granular RFT is
+    rate independent, so the gait's displacement per cycle does not change (docs/obstacles.md)."""
+    if config.robot.servo is None:
+        return config
+    body, medium = config.swimmer.build()
+    ref = config.command if config.cable_reference is None else config.cable_reference
+    j = CableJoints.for_command(ref, float(config.G), medium, body.link_length, slack_ratio=config.slack_ratio,
+                                **config.robot.cable_kwargs())
+    frac = float(np.max(j.spool_rate_fraction(config.command)))
+    if frac <= 1.0 - margin:
+        return config
+    factor = frac / (1.0 - margin)
+    slow = _slowed(config.command, factor)
+    return replace(config, command=slow,
+                   cable_reference=None if config.cable_reference is None else _slowed(config.cable_reference, factor))
+
+
+def _slowed(gait: Gait, factor: float) -> Gait:
+    """The gait run ``factor`` times slower (its period times ``factor``)."""
+    if not hasattr(gait, "period") or not hasattr(gait, "__dataclass_fields__") or "period" not in gait.__dataclass_fields__:
+        raise InputError(f"cannot slow a {type(gait).__name__} down (it has no period field)", "command")
+    return replace(gait, period=gait.period * factor)
 
 
 def trial_grid(config: ObstacleConfig, n: int) -> tuple[np.ndarray, np.ndarray]:

@@ -389,3 +389,21 @@ def cycles_and_discard(args, cycles_default: int | None = None) -> tuple[int, in
                          f"--cycles >= {discard + 1} or a smaller --discard")
     return cycles, discard
 
+
+
+# ---- the robot (docs/actuator.md) -------------------------------------------------------------
+
+def add_robot(p: argparse.ArgumentParser) -> None:
+    """``--robot {paper,ideal}|FILE.toml``: how the cables are driven."""
+    g = p.add_argument_group("robot")
+    g.add_argument("--robot", default=None, metavar="paper|ideal|FILE.toml",
+                   help="how the cables are driven: paper (default: one 2XL430-W250 servo axis per cable at 11.1 V, "
+                        "9.5 mm spools, 2 cm moment arm: spools that lag, stall and are back-driven), ideal (every "
+                        "cable at its commanded length), or a robot file (docs/actuator.md)")
+
+
+def robot_value(args):
+    """The :class:`~swimkit.joints.servo.Robot` of ``--robot`` (default the paper's)."""
+    from ..joints.servo import resolve_robot
+
+    return resolve_robot("paper" if getattr(args, "robot", None) is None else args.robot)

@@ -14,7 +14,7 @@ from pathlib import Path
 from typing import Any, Callable, Mapping
 
 from ..errors import InputError
-from . import (circle_table, claims, compliance, energetics_study, field_figure, nlink_optimum, obstacles_figure,
+from . import (circle_table, claims, compliance, energetics_study, field_figure, nlink_optimum, obstacle_mechanism, obstacles_figure,
                optimization)
 from ..optimize.emergent import EmergentProblem
 from .swimmer import SwimmerConfig
@@ -335,6 +335,16 @@ FIGURES: dict[str, FigureSpec] = {
         _obstacle_plot(("save_traversal_vs_G", "fig_obstacles_probability.png")),
         ("fig_obstacles_probability.png",), obstacles_figure.probability_markdown, in_reproduce=False,
         caption=_PROBABILITY_CAPTION),
+    "obstacles-mechanism": FigureSpec(
+        "obstacles-mechanism", "why the model jams among the pillars: the candidate causes one at a time "
+        "(skin, friction, opening, actuator), and how often contacts find the joints held (docs/obstacles.md)",
+        lambda quick: obstacle_mechanism.quick_config() if quick else obstacle_mechanism.MechanismConfig(),
+        obstacle_mechanism.run, obstacle_mechanism.plot, ("fig_obstacles_mechanism.png",),
+        obstacle_mechanism.markdown, in_reproduce=False,
+        caption="Optimised commands on the paper's pillar row with the paper's robot (spool servos), slowed to a "
+                "period its spools can follow: (a) traversal probability for one change at a time; (b) share of "
+                "the contact time each joint is held by a taut cable or a stop; (c) the contacts' work on each "
+                "joint, resisting (solid) against assisting (hatched) its motion."),
     "nlink-optimum": FigureSpec(
         "nlink-optimum", "optimal rigid gaits of a 5-link and a 3-link swimmer of equal total length, viscous and "
         "granular: joint angles, displacement per cycle and body shapes (docs/geometric_mechanics.md)",

@@ -38,6 +38,7 @@ from ..gaits import CircleGait
 from ..joints import CableJoints
 from ..joints.base import torque_scale
 from ..joints.cable import DEFAULT_K_CABLE_REL, DEFAULT_K_SKIN_REL, DEFAULT_SLACK_RATIO
+from ..joints.servo import Robot, resolve_robot
 from ..media.granular import GranularMedium
 from ..media.presets import plastic_spheres_6mm
 from ..provenance import provenance
@@ -155,7 +156,8 @@ class CableParameters:
 class ClaimsMapConfig:
     """A product grid over :class:`CableParameters` fields (``axes``: name -> values; the other
     fields at ``base``), the circle of ``amplitude_deg`` and ``period`` s, ``cycles`` simulated
-    with ``discard`` dropped, ``steps_per_cycle`` steps."""
+    with ``discard`` dropped, ``steps_per_cycle`` steps; the cables driven by ``robot``
+    (:mod:`swimkit.joints.servo`: ``"paper"``, the paper's spool servos, or ``"ideal"``)."""
 
     axes: dict = field(default_factory=lambda: {
         "slack_ratio": (1.05, 1.1, 1.2, 1.35, 1.5, 1.75, 2.0), "k_skin_rel": (0.01, 0.05, 0.1, 0.2, 0.35, 0.5),
@@ -168,8 +170,10 @@ class ClaimsMapConfig:
     discard: int = 2
     steps_per_cycle: int = 200
     swimmer: SwimmerConfig = field(default_factory=lambda: SwimmerConfig(medium="granular"))
+    robot: str | Robot = "paper"
 
     def __post_init__(self) -> None:
+        object.__setattr__(self, "robot", resolve_robot(self.robot))
         names = {f for f in CableParameters.__dataclass_fields__}
         for name, values in self.axes.items():
             if name not in names:
@@ -217,7 +221,8 @@ def measure(params: CableParameters, config: ClaimsMapConfig) -> tuple[np.ndarra
     joints = CableJoints.for_command(cmd, np.asarray(CLAIM_G), medium, body.link_length,
                                      k_skin=params.k_skin_rel * tau, k_cable=params.k_cable_rel * tau,
                                      slack_ratio=params.slack_ratio,
-                                     joint_limit=math.radians(75.0) if params.stops else None)
+                                     joint_limit=math.radians(75.0) if params.stops else None,
+                                     **config.robot.cable_kwargs())
     traj = simulate(body, medium, joints, cmd, cycles=config.cycles, steps_per_cycle=config.steps_per_cycle)
     d = traj.displacement_per_cycle(config.discard)[0]
     loop = traj.alpha[:, traj.last_cycle()][:, :-1]

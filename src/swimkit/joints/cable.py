@@ -217,6 +217,24 @@ class CableJoints(JointModel):
         return JointSpec(JOINT_CABLE, np.zeros((1, n_joints, n_joints)), G, amp, float(self.k_skin),
                          float(self.k_cable), float(self.slack_ratio), stop, float(self.stop_stiffness), 0.0, servo)
 
+    def bound_rate(self, command: Gait, samples: int = 512) -> np.ndarray:
+        """The fastest rate (rad/s) at which ``command`` moves the cables' bounds (the compliant
+        region's ends: what each spool must follow), per batch row (B,) or a scalar array."""
+        t = np.linspace(0.0, command.period, samples + 1)
+        psi = command.shape(t)
+        if self.batch_size is not None:
+            psi = np.broadcast_to(psi, (self.batch_size,) + psi.shape)
+        lo, hi = self.region(psi)
+        rate = np.maximum(np.abs(np.gradient(lo, t, axis=-2)), np.abs(np.gradient(hi, t, axis=-2)))
+        return rate.max(axis=(-1, -2))
+
+    def spool_rate_fraction(self, command: Gait) -> np.ndarray | None:
+        """The command's fastest bound rate over the servos' rate limit (> 1: the spools cannot
+        follow it and lag; None without servos)."""
+        if self.servo is None:
+            return None
+        return self.bound_rate(command) / self.servo.joint_rate_limit(0.5 * self.spool_diameter, self.pulley_radius)
+
     def static(self) -> "CableJoints":
         """The same scheme with ideal spools (``servo`` None)."""
         from dataclasses import replace

@@ -187,3 +187,50 @@ def save_traversal_vs_G(result, path):
     _suptitle(fig, cfg.swimmer, "traversal of the paper's pillar row against G")
     fig.tight_layout()
     return save(fig, path)
+
+
+def save_mechanism(result, path):
+    """Fig. obstacles-mechanism: (a) traversal probability per candidate cause and G; (b) the share
+    of contact time each joint is held (taut cable or stop); (c) the contacts' work on each joint,
+    resisting against assisting its motion (J per trial). Returns the path."""
+    from .fields import save
+
+    cfg = result.config
+    fig = new_figure(figsize=(11.5, 4.2))
+    ax1, ax2, ax3 = fig.add_subplot(1, 3, 1), fig.add_subplot(1, 3, 2), fig.add_subplot(1, 3, 3)
+    names = [name for name, _ in cfg.candidates]
+    G = list(cfg.G_values)
+    width = 0.8 / len(G)
+    colors = ("tab:blue", "tab:green", "tab:red", "tab:purple")
+    for k, g in enumerate(G):
+        p = [result.probability(n, g) for n in names]
+        ax1.barh(np.arange(len(names)) + (k - (len(G) - 1) / 2) * width, p, height=width, color=colors[k % 4],
+                 label=f"G = {g:g}")
+    ax1.set_yticks(np.arange(len(names)), names, fontsize=7)
+    ax1.invert_yaxis()
+    ax1.set_xlim(0, 1.05)
+    ax1.set_xlabel("traversal probability")
+    ax1.set_title(f"(a) one cause at a time ({cfg.trials} x {cfg.trials} trials)", fontsize=8)
+    ax1.legend(fontsize=7, loc="lower right")
+    nj = result.loads[0].held_fraction.size
+    x = np.arange(nj)
+    for k, (g, load) in enumerate(zip(G, result.loads)):
+        ax2.bar(x + (k - (len(G) - 1) / 2) * width, 100 * load.held_fraction, width=width, color=colors[k % 4],
+                label=f"G = {g:g}")
+        ax3.bar(x + (k - (len(G) - 1) / 2) * width, load.resisting_work_j, width=width, color=colors[k % 4],
+                label=f"G = {g:g}")
+        ax3.bar(x + (k - (len(G) - 1) / 2) * width, load.assisting_work_j, width=width, color=colors[k % 4],
+                alpha=0.45, hatch="//")
+    labels = [f"joint {j + 1}" + (" (head)" if j == 0 else " (tail)" if j == nj - 1 else "") for j in range(nj)]
+    ax2.set_xticks(x, labels, fontsize=8)
+    ax2.set_ylabel("contact time held by a taut cable or a stop, %")
+    ax2.set_ylim(0, 105)
+    ax2.set_title("(b) default: is the joint free to give way?", fontsize=8)
+    ax2.legend(fontsize=7)
+    ax3.axhline(0.0, color="0.3", lw=0.8)
+    ax3.set_xticks(x, labels, fontsize=8)
+    ax3.set_ylabel("contact work on the joint per trial, J")
+    ax3.set_title("(c) default: resisting (solid, < 0) vs assisting (hatched)", fontsize=8)
+    _suptitle(fig, cfg.figure.swimmer, "why the model jams: the paper row, optimised commands, the paper's robot")
+    fig.tight_layout()
+    return save(fig, path)
