@@ -211,7 +211,7 @@ def save_mechanism(result, path):
     ax1.set_xlim(0, 1.05)
     ax1.set_xlabel("traversal probability")
     ax1.set_title(f"(a) one cause at a time ({cfg.trials} x {cfg.trials} trials)", fontsize=8)
-    ax1.legend(fontsize=7, loc="lower right")
+    ax1.legend(fontsize=7, loc="upper right")
     nj = result.loads[0].held_fraction.size
     x = np.arange(nj)
     for k, (g, load) in enumerate(zip(G, result.loads)):
