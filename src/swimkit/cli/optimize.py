@@ -82,7 +82,7 @@ def compute(args, progress):
     from ..experiments import optimize_run
     from ..optimize.commands import SynthesisSettings
     from ..optimize.emergent import EmergentProblem
-    from .simulate import compliant_config, run_compliant
+    from .simulate import ESTIMATE_SECONDS, compliant_config, estimate_seconds
 
     check(args)
     preset = opt.apply_preset(args, DEFAULT_COMPLIANCE)
@@ -101,19 +101,17 @@ def compute(args, progress):
         synthesis=SynthesisSettings(order=args.command_order, iterations=args.iterations, steps_per_cycle=steps,
                                     verify_cycles=max(cycles, 2), discard=discard),
         end_to_end=args.end_to_end, polish=not args.no_polish)
-    result = optimize_run.run(config, progress=progress)
+    circle = None
+    if opt.links(args) == 3:  # the circular command of --amplitude through the same joints (2 joints only)
+        circle = compliant_config(args, kind, (opt.value(args, "G"),), stiffness=args.stiffness)
+        seconds = estimate_seconds(circle)
+        if seconds > ESTIMATE_SECONDS:
+            progress.note(f"circular command: about {seconds:.0f} s on 2 cores ({circle.cycles} cycles x "
+                          f"{circle.steps_per_cycle} steps and a {circle.grid_points} x {circle.grid_points} "
+                          "prediction field)")
+    result = optimize_run.run(config, progress=progress, circle=circle)
     progress.close_stage()
     record = result.to_dict()
-    if result.chain is not None:  # no circular command of N_j != 2 joints
-        record["circular_command_amplitude_deg"] = None
-        record["circular_command_displacement_per_cycle_bl"] = None
-        if preset is not None:
-            record["preset"] = preset
-        return record, result
-    circle_config = compliant_config(args, kind, (opt.value(args, "G"),), stiffness=args.stiffness)
-    circle = run_compliant(args, circle_config, progress, f"circular command A = {circle_config.amplitude_deg:g} deg")
-    record["circular_command_amplitude_deg"] = circle_config.amplitude_deg
-    record["circular_command_displacement_per_cycle_bl"] = float(circle.displacement_mean[0])
     if preset is not None:
         record["preset"] = preset
     return record, result
@@ -149,9 +147,6 @@ def run(args) -> int:
         emit_json(record)
     else:
         print(optimize_run.format_summary(result))
-        if record["circular_command_amplitude_deg"] is not None:
-            print(f"circular command A = {record['circular_command_amplitude_deg']:g} deg through the same joints: "
-                  f"{record['circular_command_displacement_per_cycle_bl']:.4f} BL/cycle simulated")
         if written:
             print("wrote " + ", ".join(str(p) for p in written))
     return 0

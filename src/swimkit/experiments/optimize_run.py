@@ -24,6 +24,7 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -41,6 +42,9 @@ from ..optimize.emergent import EmergentOptimum, EmergentProblem, GaitScore, opt
 from ..provenance import provenance
 from ..validation import check_int, check_nonnegative, check_positive, check_range
 from .swimmer import SwimmerConfig
+
+if TYPE_CHECKING:
+    from .compliance import CompliantRunConfig, CompliantRunResult
 
 COMPLIANCE = ("rigid", "spring", "cable")
 #: Smallest relative gain in displacement for which another polish round is run.
@@ -132,6 +136,10 @@ class OptimizeResult:
         Config, body, medium, joints, frame, swimkit version (no time stamp).
     joints : JointModel
         The joint model the command was synthesised for and verified through.
+    circle : CompliantRunResult or None
+        The circular-command baseline through the same joints (``circle`` of :func:`run`): the
+        circular command of its ``amplitude_deg`` simulated at its one G; None if not asked for or
+        for ``N_j != 2`` joints.
     """
 
     config: OptimizeConfig
@@ -152,6 +160,7 @@ class OptimizeResult:
     polish_error: str | None = None
     polish_rounds: int = 0
     chain: ChainOptimum | None = None
+    circle: "CompliantRunResult | None" = None
 
     @property
     def inside_box(self) -> bool:
@@ -223,6 +232,11 @@ class OptimizeResult:
             out["end_to_end_joint_limit_tolerance_deg"] = self.end_to_end.tolerance_deg
             out["end_to_end_shape_rms_error_deg"] = float(e.rms_error_deg[0])
         out["provenance"] = self.provenance
+        # the circular-command baseline (None where it was not run, as for N_j != 2 joints)
+        run_circle = self.circle is not None and self.chain is None
+        out["circular_command_amplitude_deg"] = self.circle.config.amplitude_deg if run_circle else None
+        out["circular_command_displacement_per_cycle_bl"] = (float(self.circle.displacement_mean[0]) if run_circle
+                                                             else None)
         return out
 
 
@@ -262,13 +276,27 @@ def _choose(candidates: list[tuple[str, FourierGait, CommandCheck]], limit_deg: 
     return 0 if best is None else best
 
 
-def run(config: OptimizeConfig, progress=None) -> OptimizeResult:
+def run(config: OptimizeConfig, progress=None, circle: "CompliantRunConfig | None" = None) -> OptimizeResult:
     """Optimise the emergent gait, synthesise its command, polish it where it falls short, verify
     every candidate the same way and return the best inside the box (module docstring).
 
-    ``progress``, if given, has ``stage(name, total)`` (called as each stage starts: the optimal
-    emergent gait, the command synthesis, the polish, the end-to-end route) and is called
-    ``progress(done, total)`` within a stage (e.g. :class:`swimkit.cli.progress.Progress`).
+    Parameters
+    ----------
+    config : OptimizeConfig
+    progress : optional
+        Has ``stage(name, total)`` (called as each stage starts: the optimal emergent gait, the
+        command synthesis, the polish, the end-to-end route, the circular command) and is called
+        ``progress(done, total)`` within a stage (e.g. :class:`swimkit.cli.progress.Progress`).
+    circle : CompliantRunConfig, optional
+        The circular-command baseline beside the optimum (``swimkit optimize``'s
+        ``circular_command_*``): simulated by :func:`swimkit.experiments.compliance.run` after the
+        optimisation, at its own G (one value), amplitude (deg), cycles and steps; skipped for
+        ``N_j != 2`` joints (no circular command). Its config is not part of ``config`` (nor of
+        the provenance).
+
+    Returns
+    -------
+    OptimizeResult
     """
     t0 = time.perf_counter()
     stage = progress.stage if progress is not None else (lambda name, total=0: None)
@@ -338,11 +366,20 @@ def run(config: OptimizeConfig, progress=None) -> OptimizeResult:
         candidates.append(("end-to-end", e2e.commands[0], e2e_check))
     route, command, check = candidates[_choose(candidates, config.joint_limit_deg)]
     record = provenance(config=config, body=body, medium=medium, joints=joints, frame=body.frame)
-    return OptimizeResult(config, optimum, synth, e2e, time.perf_counter() - t0, record, joints, energetics,
+    elapsed = time.perf_counter() - t0  # the optimisation's wall time, without the baseline
+    baseline = None
+    if circle is not None and chain is None:
+        from . import compliance
+
+        if len(circle.G_values) != 1:
+            raise InputError(f"the circular-command baseline runs at one G, got {len(circle.G_values)}", "circle")
+        stage(f"circular command A = {circle.amplitude_deg:g} deg", circle.cycles * circle.steps_per_cycle)
+        baseline = compliance.run(circle, progress=progress)
+    return OptimizeResult(config, optimum, synth, e2e, elapsed, record, joints, energetics,
                           command=command,
                           check=check, route=route, polish_reason=reason, polished=polished,
                           polished_check=polished_check, end_to_end_check=e2e_check, polish_error=polish_error,
-                          polish_rounds=polish_rounds, chain=chain)
+                          polish_rounds=polish_rounds, chain=chain, circle=baseline)
 
 
 def chain_optimum(body, medium, problem: EmergentProblem) -> tuple[ChainOptimum, EmergentOptimum]:
@@ -464,4 +501,7 @@ def format_summary(result: OptimizeResult) -> str:
             lines.append(f"  joint {j + 1} cos {np.round(f['cos'][j], 2).tolist()}")
             lines.append(f"  joint {j + 1} sin {np.round(f['sin'][j], 2).tolist()}")
     lines.append(f"({d['elapsed_s']:.1f} s)")
+    if d["circular_command_amplitude_deg"] is not None:
+        lines.append(f"circular command A = {d['circular_command_amplitude_deg']:g} deg through the same joints: "
+                     f"{d['circular_command_displacement_per_cycle_bl']:.4f} BL/cycle simulated")
     return "\n".join(lines)
