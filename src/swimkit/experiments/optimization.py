@@ -25,6 +25,7 @@ from ..errors import InputError
 from ..io.objects import decode_value, encode_value, from_json, register, to_json
 from ..joints import CableJoints
 from ..optimize.commands import (JOINT_LIMIT_TOLERANCE_DEG, EndToEndResult, SynthesisResult, SynthesisSettings,
+                                 TrialCounts,
                                  cable_joints_for_target, optimize_command_end_to_end, synthesize_commands)
 from ..optimize.emergent import EmergentOptimum, EmergentProblem, GaitScore, optimize_emergent_gait
 from ..provenance import provenance
@@ -94,7 +95,9 @@ class OptimizationStudyResult:
     synthesis : SynthesisResult
         Learned commands per G (inverse route) and their forward simulation.
     polished : EndToEndResult or None
-        The learned commands polished end to end on the simulated displacement.
+        The learned commands polished end to end on the simulated displacement; its ``trials``
+        sums the convergence counts of every G's polish (failed at first, rescued per retry rung,
+        failed after the retries).
     circle : compliance.CompliantRunResult
         The circular command at the same G values.
     elapsed_s : float
@@ -245,6 +248,7 @@ def _to_dataset(result: OptimizationStudyResult):
     if result.polished is not None:
         attrs["polished_commands_json"] = to_json(tuple(result.polished.commands))
         attrs["polished_evaluations"] = int(result.polished.evaluations)
+        attrs["polished_trials_json"] = json.dumps(result.polished.trials.to_dict())
     ds = xr.Dataset(data, coords=coords, attrs=attrs)
     for name in ds.data_vars:
         ds[name].encoding["_FillValue"] = None
@@ -273,8 +277,12 @@ def _from_netcdf(path) -> OptimizationStudyResult:
                                 t=ds["sample_t"].values, method=str(ds.attrs["synthesis_method"]), elapsed_s=math.nan)
     polished = None
     if "polished_commands_json" in ds.attrs:
+        t = json.loads(ds.attrs.get("polished_trials_json", "{}"))  # files before the counts: zeros
+        trials = TrialCounts(int(t.get("trial_evaluations", 0)), int(t.get("trial_failed_first", 0)),
+                             dict(t.get("trial_rescued_by_retry", {})), int(t.get("trial_failed_after_retries", 0)))
         polished = EndToEndResult(commands=list(from_json(ds.attrs["polished_commands_json"])), **arrays("polished"),
-                                  evaluations=int(ds.attrs["polished_evaluations"]), elapsed_s=math.nan)
+                                  evaluations=int(ds.attrs["polished_evaluations"]), elapsed_s=math.nan,
+                                  trials=trials)
     return OptimizationStudyResult(config=from_json(ds.attrs["config_json"]), G=ds["G"].values, optimum=optimum,
                                    synthesis=synthesis, polished=polished,
                                    circle=compliance.CompliantRunResult.from_netcdf(path, group="circle"),
@@ -294,6 +302,7 @@ def _polish(body, medium, joints, synth: SynthesisResult, optimum: EmergentOptim
     realised = synth.realised.copy()
     commands = list(synth.commands)
     evaluations = 0
+    trials = TrialCounts()
     t0 = time.perf_counter()
     for i in range(nb):
         if disp[i] >= config.polish_below * optimum.score.exact_bl:
@@ -306,6 +315,7 @@ def _polish(body, medium, joints, synth: SynthesisResult, optimum: EmergentOptim
                                         verify_cycles=config.synthesis.verify_cycles,
                                         verify_discard=config.synthesis.discard)
         evaluations += e.evaluations
+        trials = trials + e.trials
         if e.inside_box[0] and e.displacement_mean[0] > disp[i]:
             disp[i], peak[i], rms[i], rot[i] = e.displacement_mean[0], e.max_abs_alpha_deg[0], e.rms_error_deg[0], e.rotation[0]
             realised[i] = e.realised[0]
@@ -314,7 +324,7 @@ def _polish(body, medium, joints, synth: SynthesisResult, optimum: EmergentOptim
     return EndToEndResult(commands=commands, displacement_mean=disp, max_abs_alpha_deg=peak, rotation=rot,
                           rms_error_deg=rms, realised=realised, evaluations=evaluations,
                           elapsed_s=time.perf_counter() - t0, inside_box=peak <= limit_deg + JOINT_LIMIT_TOLERANCE_DEG,
-                          joint_limit_deg=limit_deg)
+                          joint_limit_deg=limit_deg, trials=trials)
 
 
 def markdown(result: OptimizationStudyResult) -> str:
@@ -339,6 +349,13 @@ def markdown(result: OptimizationStudyResult) -> str:
         lines.append(f"| {r['G']:g} | {r['circle_displacement_bl']:.4f} | {r['optimised_displacement_bl']:.4f} | "
                      f"{r['optimised_fraction_of_rigid_optimum']:.2f} | {r['shape_rms_error_deg']:.2f} | {pol} |")
     lines.append("")
+    if result.polished is not None:
+        t = result.polished.trials
+        rescued = ", ".join(f"{v} by {k}" for k, v in t.rescued.items()) or "none"
+        lines.append(f"Polish trial simulations: {t.evaluations}; {t.failed_first} did not converge at first "
+                     f"(rescued: {rescued}); {t.failed_after_retries} still failed after the retries and counted "
+                     "infeasible.")
+        lines.append("")
     lines.append(f"Study time {result.elapsed_s:.1f} s.")
     return "\n".join(lines)
 

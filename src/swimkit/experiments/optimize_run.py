@@ -35,7 +35,7 @@ from ..joints.base import torque_scale
 from ..joints.cable import DEFAULT_SLACK_RATIO
 from ..gaits import FourierGait
 from ..optimize.commands import (JOINT_LIMIT_TOLERANCE_DEG, CommandCheck, EndToEndResult, SynthesisResult,
-                                 SynthesisSettings, cable_joints_for_target, optimize_command_end_to_end,
+                                 SynthesisSettings, TrialCounts, cable_joints_for_target, optimize_command_end_to_end,
                                  synthesize_commands, verify_commands)
 from ..optimize.chain import ChainOptimum, ChainProblem, optimize_chain_gait
 from ..optimize.emergent import EmergentOptimum, EmergentProblem, GaitScore, optimize_emergent_gait
@@ -136,6 +136,11 @@ class OptimizeResult:
         Config, body, medium, joints, frame, swimkit version (no time stamp).
     joints : JointModel
         The joint model the command was synthesised for and verified through.
+    trials : TrialCounts
+        Convergence of every trial simulation of the polish rounds and the end-to-end route:
+        rows simulated, failed at first, rescued per retry rung
+        (:class:`~swimkit.optimize.commands.RetrySettings`), failed after the retries (counted
+        infeasible). Zero when neither ran.
     circle : CompliantRunResult or None
         The circular-command baseline through the same joints (``circle`` of :func:`run`): the
         circular command of its ``amplitude_deg`` simulated at its one G; None if not asked for or
@@ -161,6 +166,7 @@ class OptimizeResult:
     polish_rounds: int = 0
     chain: ChainOptimum | None = None
     circle: "CompliantRunResult | None" = None
+    trials: TrialCounts = TrialCounts()
 
     @property
     def inside_box(self) -> bool:
@@ -231,6 +237,7 @@ class OptimizeResult:
             out["end_to_end_max_abs_alpha_deg"] = float(e.max_abs_alpha_deg[0])
             out["end_to_end_joint_limit_tolerance_deg"] = self.end_to_end.tolerance_deg
             out["end_to_end_shape_rms_error_deg"] = float(e.rms_error_deg[0])
+        out.update(self.trials.to_dict())
         out["provenance"] = self.provenance
         # the circular-command baseline (None where it was not run, as for N_j != 2 joints)
         run_circle = self.circle is not None and self.chain is None
@@ -331,6 +338,7 @@ def run(config: OptimizeConfig, progress=None, circle: "CompliantRunConfig | Non
     polished = polished_check = None
     polish_error = None
     polish_rounds = 0
+    trials = TrialCounts()
     if config.polish and reason is not None and not joints.is_rigid:
         stage(f"polish ({reason})")
         start, start_check = synth.commands, learned
@@ -346,6 +354,7 @@ def run(config: OptimizeConfig, progress=None, circle: "CompliantRunConfig | Non
                 polish_error = str(exc)
                 break
             polish_rounds += 1
+            trials = trials + e.trials
             # better: inside the box, and either further than the start or the start was outside
             gained = float(e_check.displacement_mean[0]) > float(start_check.displacement_mean[0]) * (1 + POLISH_GAIN)
             if not (e_check.inside_box(config.joint_limit_deg)[0]
@@ -363,6 +372,7 @@ def run(config: OptimizeConfig, progress=None, circle: "CompliantRunConfig | Non
                                           verify_cycles=st.verify_cycles, verify_discard=st.discard)
         e2e_check = verify_commands(body, medium, joints, e2e.commands, optimum.gait, st.steps_per_cycle,
                                     st.verify_cycles, st.discard)
+        trials = trials + e2e.trials
         candidates.append(("end-to-end", e2e.commands[0], e2e_check))
     route, command, check = candidates[_choose(candidates, config.joint_limit_deg)]
     record = provenance(config=config, body=body, medium=medium, joints=joints, frame=body.frame)
@@ -379,7 +389,7 @@ def run(config: OptimizeConfig, progress=None, circle: "CompliantRunConfig | Non
                           command=command,
                           check=check, route=route, polish_reason=reason, polished=polished,
                           polished_check=polished_check, end_to_end_check=e2e_check, polish_error=polish_error,
-                          polish_rounds=polish_rounds, chain=chain, circle=baseline)
+                          polish_rounds=polish_rounds, chain=chain, circle=baseline, trials=trials)
 
 
 def chain_optimum(body, medium, problem: EmergentProblem) -> tuple[ChainOptimum, EmergentOptimum]:
@@ -488,6 +498,10 @@ def format_summary(result: OptimizeResult) -> str:
             lines.append(f"end-to-end route: {d['end_to_end_displacement_per_cycle_bl']:.4f} BL/cycle simulated, {peak}")
         else:
             lines.append(f"end-to-end route: no command found inside the joint box; {peak}")
+    if d["trial_evaluations"]:
+        rescued = ", ".join(f"{v} by {k}" for k, v in d["trial_rescued_by_retry"].items()) or "none"
+        lines.append(f"trial simulations: {d['trial_evaluations']}, {d['trial_failed_first']} failed at first "
+                     f"(rescued: {rescued}), {d['trial_failed_after_retries']} failed after retries (infeasible)")
     box = (f"inside the {d['joint_limit_deg']:g} deg box" if d["command_inside_box"] else
            f"OUTSIDE the {d['joint_limit_deg']:g} deg box (+ {d['joint_limit_tolerance_deg']:g} deg): no candidate "
            "stays inside")

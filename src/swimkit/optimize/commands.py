@@ -26,6 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..dynamics.forward import simulate
+from ..engine import SolverSettings
 from ..dynamics.inverse import spring_inverse
 from ..errors import ConvergenceError, InputError
 from ..gaits import FourierGait
@@ -131,6 +132,87 @@ class SynthesisResult:
 #: torque) admits that deflection but not a command that drives the joint into the stop (the
 #: penalised end-to-end route reported 75.3-76.9 deg against 75).
 JOINT_LIMIT_TOLERANCE_DEG = 0.25
+
+
+@dataclass(frozen=True)
+class RetrySettings:
+    """How a trial command of the end-to-end optimiser whose simulation does not converge
+    (:class:`~swimkit.errors.ConvergenceError`) is retried before it counts as infeasible.
+
+    The rungs are tried in turn, each on the failing command alone:
+
+    1. ``"solver"``: the same time grid with a deeper rescue, ``solver`` (default 200 Newton
+       iterations a solve instead of 60, and backward-Euler substeps up to 1024 instead of 256).
+       Where the first attempt converged this gives the same trajectory, so it mixes with the
+       other evaluations exactly;
+    2. ``"steps xM"`` for each ``M`` in ``refine``: ``M`` times the steps per cycle (with the
+       ``solver`` settings), the trajectory read back on the trial grid (every ``M``-th state).
+       The time discretisation then differs (measured at G = 1.25: 0.624 of the optimum at 200
+       steps, 0.644 at 400), so a finite difference taken with a row rescued here is taken
+       against its base point simulated on the same finer grid.
+
+    Parameters
+    ----------
+    solver : SolverSettings
+        Settings of every retry.
+    refine : tuple of int
+        Step multipliers of rung 2 (each >= 2); empty skips rung 2.
+    enabled : bool
+        False: no retry (a failing trial command is infeasible at once, the former behaviour).
+    """
+
+    solver: SolverSettings = SolverSettings(max_iter=200, substeps=(4, 16, 64, 256, 1024))
+    refine: tuple[int, ...] = (2,)
+    enabled: bool = True
+
+    def __post_init__(self) -> None:
+        if any((not isinstance(m, int)) or m < 2 for m in self.refine):
+            raise InputError(f"refine multipliers must be integers >= 2, got {self.refine!r}", "refine")
+
+    def rungs(self) -> list[tuple[str, int, SolverSettings]]:
+        """``(label, step multiplier, settings)`` of each retry, in order."""
+        if not self.enabled:
+            return []
+        return [("solver", 1, self.solver)] + [(f"steps x{m}", m, self.solver) for m in self.refine]
+
+
+@dataclass(frozen=True)
+class TrialCounts:
+    """Convergence of the optimiser's trial simulations (one count per command row simulated).
+
+    Attributes
+    ----------
+    evaluations : int
+        Trial command rows simulated by the optimiser (values and finite-difference
+        perturbations; the final verification is not a trial).
+    failed_first : int
+        Rows whose first simulation (alone, at the trial settings) did not converge.
+    rescued : dict of str to int
+        Rows rescued by each retry rung (:meth:`RetrySettings.rungs` labels).
+    failed_after_retries : int
+        Rows that still did not converge after every rung: counted infeasible.
+    """
+
+    evaluations: int = 0
+    failed_first: int = 0
+    rescued: dict = None
+    failed_after_retries: int = 0
+
+    def __post_init__(self) -> None:
+        if self.rescued is None:
+            object.__setattr__(self, "rescued", {})
+
+    def __add__(self, other: "TrialCounts") -> "TrialCounts":
+        rescued = dict(self.rescued)
+        for k, v in other.rescued.items():
+            rescued[k] = rescued.get(k, 0) + v
+        return TrialCounts(self.evaluations + other.evaluations, self.failed_first + other.failed_first, rescued,
+                           self.failed_after_retries + other.failed_after_retries)
+
+    def to_dict(self) -> dict:
+        """``trial_*`` keys of the JSON outputs."""
+        return {"trial_evaluations": self.evaluations, "trial_failed_first": self.failed_first,
+                "trial_rescued_by_retry": dict(self.rescued), "trial_failed_after_retries": self.failed_after_retries}
 
 
 @dataclass(frozen=True)
@@ -311,6 +393,7 @@ class EndToEndResult:
     inside_box: np.ndarray | None = None
     joint_limit_deg: float = 75.0
     tolerance_deg: float = JOINT_LIMIT_TOLERANCE_DEG
+    trials: TrialCounts = TrialCounts()
 
 
 def optimize_command_end_to_end(body: Body, medium: Medium, joints: JointModel, start: list[Gait],
@@ -319,7 +402,8 @@ def optimize_command_end_to_end(body: Body, medium: Medium, joints: JointModel, 
                                 penalty: float = 10.0, verify_cycles: int = 7, verify_discard: int = 2,
                                 target: Gait | None = None, max_rms_deg: float | None = None,
                                 rms_penalty: float = 1000.0,
-                                tolerance: float = math.radians(JOINT_LIMIT_TOLERANCE_DEG)) -> EndToEndResult:
+                                tolerance: float = math.radians(JOINT_LIMIT_TOLERANCE_DEG),
+                                retry: RetrySettings = RetrySettings()) -> EndToEndResult:
     """Maximise the simulated displacement per cycle over a command correction of ``order``,
     with the joint box as a hard constraint.
 
@@ -383,11 +467,12 @@ def optimize_command_end_to_end(body: Body, medium: Medium, joints: JointModel, 
             out.append(FourierGait.fit(tt, base[i % nb] + d, max(order, 10), T))
         return out
 
-    def objective(tr, disc: int) -> np.ndarray:
-        """The objective (to minimise) of each simulated row, with ``disc`` cycles dropped."""
+    def objective(tr, disc: int, m: int = 1) -> np.ndarray:
+        """The objective (to minimise) of each simulated row, with ``disc`` cycles dropped; ``m``
+        the trajectory's steps per trial step (its shape read back every ``m``-th state)."""
         out = -tr.displacement_per_cycle(disc)[0] + penalty * tr.rotation_per_cycle(disc) ** 2
         if target is not None and max_rms_deg is not None:
-            rms = np.radians(_rms_deg(tr.alpha[:, tr.last_cycle()], target_samples[None]))
+            rms = np.radians(_rms_deg(tr.alpha[:, tr.last_cycle()][:, ::m], target_samples[None]))
             out = out + rms_penalty * np.maximum(rms - math.radians(max_rms_deg), 0.0) ** 2
         return out
 
@@ -395,39 +480,81 @@ def optimize_command_end_to_end(body: Body, medium: Medium, joints: JointModel, 
     # need not be the best one, nor inside the box).
     best = {"x": np.zeros((nb, nx)), "f": np.full(nb, np.inf)}
 
-    def evaluate(X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Objective (K,) and constraint values (K, n_con) per row of X (K = nb * k rows, cycling
-        through the joint rows)."""
-        k = X.shape[0] // nb
+    counts = {"evaluations": 0, "failed_first": 0, "failed_after": 0, "rescued": {}}
+    rungs = retry.rungs()
+
+    def run_rows(k: int, cmds: list, rung: int | None) -> tuple:
+        """Simulate ``k * nb`` rows: ``(trajectory, step multiplier)``, the trajectory read back on
+        the trial grid. ``rung`` None: the trial settings; else that retry rung."""
         jm = joints.take(np.tile(np.arange(nb), k))
+        label, m, settings = ("", 1, None) if rung is None else rungs[rung]
+        tr = simulate(body, medium, jm, cmds, cycles=cycles, steps_per_cycle=n * m,
+                      alpha0=np.tile(alpha0, (k, 1)), settings=settings)
+        return tr, m
+
+    def measure(tr, m: int, rows: int) -> tuple[np.ndarray, np.ndarray]:
+        out = objective(tr, discard, m)
+        con = bound - np.abs(tr.alpha[:, n * m * discard::m]).reshape(rows, -1)
+        return out, con
+
+    def evaluate(X: np.ndarray, force_m: int = 1) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Objective (K,), constraint values (K, n_con) and step multiplier used (K,) per row of
+        X (K = nb * k rows, cycling through the joint rows). ``force_m`` > 1: simulate on that
+        finer grid from the start (the base point of a finite difference rescued there)."""
+        k = X.shape[0] // nb
         cmds = commands_for(X)
         counter["sims"] += 1
+        if force_m > 1:
+            rung = next(i for i, r in enumerate(rungs) if r[1] == force_m)
+            tr, m = run_rows(k, cmds, rung)
+            out, con = measure(tr, m, X.shape[0])
+            return out, con, np.full(X.shape[0], m)
         try:
-            tr = simulate(body, medium, jm, cmds, cycles=cycles, steps_per_cycle=n,
-                          alpha0=np.tile(alpha0, (k, 1)))
+            tr, m = run_rows(k, cmds, None)
         except ConvergenceError:  # an infeasible region of command space, see the docstring
-            if k == 1:
-                return np.full(X.shape[0], 1e3), np.full((X.shape[0], n_con), -1.0)
-            parts = [evaluate(X[i * nb:(i + 1) * nb]) for i in range(k)]
-            return np.concatenate([q[0] for q in parts]), np.concatenate([q[1] for q in parts])
-        out = objective(tr, discard)
-        con = bound - np.abs(tr.alpha[:, n * discard:]).reshape(X.shape[0], -1)
-        for r in np.flatnonzero(np.min(con, axis=1) >= 0):
-            if out[r] < best["f"][r % nb]:
-                best["f"][r % nb], best["x"][r % nb] = out[r], X[r]
-        return out, con
+            if k > 1:
+                parts = [evaluate(X[i * nb:(i + 1) * nb]) for i in range(k)]
+                return tuple(np.concatenate([q[j] for q in parts]) for j in range(3))
+            counts["evaluations"] += X.shape[0]
+            counts["failed_first"] += X.shape[0]
+            for i, (label, _, _) in enumerate(rungs):
+                try:
+                    tr, m = run_rows(1, cmds, i)
+                except ConvergenceError:
+                    continue
+                counts["rescued"][label] = counts["rescued"].get(label, 0) + X.shape[0]
+                break
+            else:
+                counts["failed_after"] += X.shape[0]
+                return np.full(X.shape[0], 1e3), np.full((X.shape[0], n_con), -1.0), np.ones(X.shape[0], int)
+        else:
+            counts["evaluations"] += X.shape[0]
+        out, con = measure(tr, m, X.shape[0])
+        if m == 1:
+            for r in np.flatnonzero(np.min(con, axis=1) >= 0):
+                if out[r] < best["f"][r % nb]:
+                    best["f"][r % nb], best["x"][r % nb] = out[r], X[r]
+        return out, con, np.full(X.shape[0], m)
 
     h = 1e-3
     memo: dict = {}
 
-    def values(xflat: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        key = ("v", xflat.tobytes())
+    def values(xflat: np.ndarray, m: int = 1) -> tuple[np.ndarray, np.ndarray]:
+        """Objective and constraints at ``xflat``; ``m`` > 1: simulated on the grid ``m`` times finer."""
+        key = ("v", m, xflat.tobytes())
         if key not in memo:
-            memo[key] = evaluate(xflat.reshape(nb, nx))
+            if m == 1:
+                memo[key] = evaluate(xflat.reshape(nb, nx))[:2]
+            else:
+                try:
+                    memo[key] = evaluate(xflat.reshape(nb, nx), force_m=m)[:2]
+                except ConvergenceError:
+                    memo[key] = None
         return memo[key]
 
     def derivatives(xflat: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Forward differences of the objective (nb * nx,) and of the constraints (nb * n_con, nb * nx)."""
+        """Forward differences of the objective (nb * nx,) and of the constraints (nb * n_con, nb * nx);
+        a perturbation rescued on a finer grid is differenced against the base on that grid."""
         key = ("d", xflat.tobytes())
         if key not in memo:
             X = xflat.reshape(nb, nx)
@@ -436,10 +563,19 @@ def optimize_command_end_to_end(body: Body, medium: Medium, joints: JointModel, 
                 Xp = X.copy()
                 Xp[:, j] += h
                 pert.append(Xp)
-            obj, con = evaluate(np.concatenate(pert))
+            obj, con, mult = evaluate(np.concatenate(pert))
             obj0, con0 = values(xflat)
-            dobj = (obj.reshape(nx, nb) - obj0) / h  # (nx, B)
-            dcon = (con.reshape(nx, nb, n_con) - con0) / h  # (nx, B, n_con)
+            obj0 = np.tile(obj0, nx)
+            con0 = np.tile(con0, (nx, 1))
+            for m in np.unique(mult[mult > 1]):
+                fine = values(xflat, int(m))
+                rows = np.flatnonzero(mult == m)
+                if fine is None:  # the base does not converge on that grid: the row stays infeasible
+                    obj[rows], con[rows] = 1e3, -1.0
+                else:
+                    obj0[rows], con0[rows] = fine[0][rows % nb], fine[1][rows % nb]
+            dobj = (obj - obj0).reshape(nx, nb) / h  # (nx, B)
+            dcon = (con - con0).reshape(nx, nb, n_con) / h  # (nx, B, n_con)
             jac = np.zeros((nb, n_con, nb, nx))
             for i in range(nb):  # row i's constraints depend on row i's correction only
                 jac[i, :, i, :] = dcon[:, i, :].T
@@ -505,4 +641,6 @@ def optimize_command_end_to_end(body: Body, medium: Medium, joints: JointModel, 
                           max_abs_alpha_deg=peak[pick], rotation=rot[pick],
                           rms_error_deg=rms, realised=last[pick], evaluations=counter["sims"],
                           elapsed_s=time.perf_counter() - t0, inside_box=inside[pick],
-                          joint_limit_deg=math.degrees(joint_limit), tolerance_deg=math.degrees(tolerance))
+                          joint_limit_deg=math.degrees(joint_limit), tolerance_deg=math.degrees(tolerance),
+                          trials=TrialCounts(counts["evaluations"], counts["failed_first"], dict(counts["rescued"]),
+                                             counts["failed_after"]))
