@@ -24,6 +24,7 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -34,13 +35,16 @@ from ..joints.base import torque_scale
 from ..joints.cable import DEFAULT_SLACK_RATIO
 from ..gaits import FourierGait
 from ..optimize.commands import (JOINT_LIMIT_TOLERANCE_DEG, CommandCheck, EndToEndResult, SynthesisResult,
-                                 SynthesisSettings, cable_joints_for_target, optimize_command_end_to_end,
+                                 SynthesisSettings, TrialCounts, cable_joints_for_target, optimize_command_end_to_end,
                                  synthesize_commands, verify_commands)
 from ..optimize.chain import ChainOptimum, ChainProblem, optimize_chain_gait
 from ..optimize.emergent import EmergentOptimum, EmergentProblem, GaitScore, optimize_emergent_gait
 from ..provenance import provenance
 from ..validation import check_int, check_nonnegative, check_positive, check_range
 from .swimmer import SwimmerConfig
+
+if TYPE_CHECKING:
+    from .compliance import CompliantRunConfig, CompliantRunResult
 
 COMPLIANCE = ("rigid", "spring", "cable")
 #: Smallest relative gain in displacement for which another polish round is run.
@@ -132,6 +136,15 @@ class OptimizeResult:
         Config, body, medium, joints, frame, swimkit version (no time stamp).
     joints : JointModel
         The joint model the command was synthesised for and verified through.
+    trials : TrialCounts
+        Convergence of every trial simulation of the polish rounds and the end-to-end route:
+        rows simulated, failed at first, rescued per retry rung
+        (:class:`~swimkit.optimize.commands.RetrySettings`), failed after the retries (counted
+        infeasible). Zero when neither ran.
+    circle : CompliantRunResult or None
+        The circular-command baseline through the same joints (``circle`` of :func:`run`): the
+        circular command of its ``amplitude_deg`` simulated at its one G; None if not asked for or
+        for ``N_j != 2`` joints.
     """
 
     config: OptimizeConfig
@@ -152,6 +165,8 @@ class OptimizeResult:
     polish_error: str | None = None
     polish_rounds: int = 0
     chain: ChainOptimum | None = None
+    circle: "CompliantRunResult | None" = None
+    trials: TrialCounts = TrialCounts()
 
     @property
     def inside_box(self) -> bool:
@@ -222,7 +237,13 @@ class OptimizeResult:
             out["end_to_end_max_abs_alpha_deg"] = float(e.max_abs_alpha_deg[0])
             out["end_to_end_joint_limit_tolerance_deg"] = self.end_to_end.tolerance_deg
             out["end_to_end_shape_rms_error_deg"] = float(e.rms_error_deg[0])
+        out.update(self.trials.to_dict())
         out["provenance"] = self.provenance
+        # the circular-command baseline (None where it was not run, as for N_j != 2 joints)
+        run_circle = self.circle is not None and self.chain is None
+        out["circular_command_amplitude_deg"] = self.circle.config.amplitude_deg if run_circle else None
+        out["circular_command_displacement_per_cycle_bl"] = (float(self.circle.displacement_mean[0]) if run_circle
+                                                             else None)
         return out
 
 
@@ -262,13 +283,27 @@ def _choose(candidates: list[tuple[str, FourierGait, CommandCheck]], limit_deg: 
     return 0 if best is None else best
 
 
-def run(config: OptimizeConfig, progress=None) -> OptimizeResult:
+def run(config: OptimizeConfig, progress=None, circle: "CompliantRunConfig | None" = None) -> OptimizeResult:
     """Optimise the emergent gait, synthesise its command, polish it where it falls short, verify
     every candidate the same way and return the best inside the box (module docstring).
 
-    ``progress``, if given, has ``stage(name, total)`` (called as each stage starts: the optimal
-    emergent gait, the command synthesis, the polish, the end-to-end route) and is called
-    ``progress(done, total)`` within a stage (e.g. :class:`swimkit.cli.progress.Progress`).
+    Parameters
+    ----------
+    config : OptimizeConfig
+    progress : optional
+        Has ``stage(name, total)`` (called as each stage starts: the optimal emergent gait, the
+        command synthesis, the polish, the end-to-end route, the circular command) and is called
+        ``progress(done, total)`` within a stage (e.g. :class:`swimkit.cli.progress.Progress`).
+    circle : CompliantRunConfig, optional
+        The circular-command baseline beside the optimum (``swimkit optimize``'s
+        ``circular_command_*``): simulated by :func:`swimkit.experiments.compliance.run` after the
+        optimisation, at its own G (one value), amplitude (deg), cycles and steps; skipped for
+        ``N_j != 2`` joints (no circular command). Its config is not part of ``config`` (nor of
+        the provenance).
+
+    Returns
+    -------
+    OptimizeResult
     """
     t0 = time.perf_counter()
     stage = progress.stage if progress is not None else (lambda name, total=0: None)
@@ -303,6 +338,7 @@ def run(config: OptimizeConfig, progress=None) -> OptimizeResult:
     polished = polished_check = None
     polish_error = None
     polish_rounds = 0
+    trials = TrialCounts()
     if config.polish and reason is not None and not joints.is_rigid:
         stage(f"polish ({reason})")
         start, start_check = synth.commands, learned
@@ -318,6 +354,7 @@ def run(config: OptimizeConfig, progress=None) -> OptimizeResult:
                 polish_error = str(exc)
                 break
             polish_rounds += 1
+            trials = trials + e.trials
             # better: inside the box, and either further than the start or the start was outside
             gained = float(e_check.displacement_mean[0]) > float(start_check.displacement_mean[0]) * (1 + POLISH_GAIN)
             if not (e_check.inside_box(config.joint_limit_deg)[0]
@@ -335,14 +372,24 @@ def run(config: OptimizeConfig, progress=None) -> OptimizeResult:
                                           verify_cycles=st.verify_cycles, verify_discard=st.discard)
         e2e_check = verify_commands(body, medium, joints, e2e.commands, optimum.gait, st.steps_per_cycle,
                                     st.verify_cycles, st.discard)
+        trials = trials + e2e.trials
         candidates.append(("end-to-end", e2e.commands[0], e2e_check))
     route, command, check = candidates[_choose(candidates, config.joint_limit_deg)]
     record = provenance(config=config, body=body, medium=medium, joints=joints, frame=body.frame)
-    return OptimizeResult(config, optimum, synth, e2e, time.perf_counter() - t0, record, joints, energetics,
+    elapsed = time.perf_counter() - t0  # the optimisation's wall time, without the baseline
+    baseline = None
+    if circle is not None and chain is None:
+        from . import compliance
+
+        if len(circle.G_values) != 1:
+            raise InputError(f"the circular-command baseline runs at one G, got {len(circle.G_values)}", "circle")
+        stage(f"circular command A = {circle.amplitude_deg:g} deg", circle.cycles * circle.steps_per_cycle)
+        baseline = compliance.run(circle, progress=progress)
+    return OptimizeResult(config, optimum, synth, e2e, elapsed, record, joints, energetics,
                           command=command,
                           check=check, route=route, polish_reason=reason, polished=polished,
                           polished_check=polished_check, end_to_end_check=e2e_check, polish_error=polish_error,
-                          polish_rounds=polish_rounds, chain=chain)
+                          polish_rounds=polish_rounds, chain=chain, circle=baseline, trials=trials)
 
 
 def chain_optimum(body, medium, problem: EmergentProblem) -> tuple[ChainOptimum, EmergentOptimum]:
@@ -451,6 +498,10 @@ def format_summary(result: OptimizeResult) -> str:
             lines.append(f"end-to-end route: {d['end_to_end_displacement_per_cycle_bl']:.4f} BL/cycle simulated, {peak}")
         else:
             lines.append(f"end-to-end route: no command found inside the joint box; {peak}")
+    if d["trial_evaluations"]:
+        rescued = ", ".join(f"{v} by {k}" for k, v in d["trial_rescued_by_retry"].items()) or "none"
+        lines.append(f"trial simulations: {d['trial_evaluations']}, {d['trial_failed_first']} failed at first "
+                     f"(rescued: {rescued}), {d['trial_failed_after_retries']} failed after retries (infeasible)")
     box = (f"inside the {d['joint_limit_deg']:g} deg box" if d["command_inside_box"] else
            f"OUTSIDE the {d['joint_limit_deg']:g} deg box (+ {d['joint_limit_tolerance_deg']:g} deg): no candidate "
            "stays inside")
@@ -464,4 +515,7 @@ def format_summary(result: OptimizeResult) -> str:
             lines.append(f"  joint {j + 1} cos {np.round(f['cos'][j], 2).tolist()}")
             lines.append(f"  joint {j + 1} sin {np.round(f['sin'][j], 2).tolist()}")
     lines.append(f"({d['elapsed_s']:.1f} s)")
+    if d["circular_command_amplitude_deg"] is not None:
+        lines.append(f"circular command A = {d['circular_command_amplitude_deg']:g} deg through the same joints: "
+                     f"{d['circular_command_displacement_per_cycle_bl']:.4f} BL/cycle simulated")
     return "\n".join(lines)
