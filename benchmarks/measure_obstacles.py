@@ -5,7 +5,9 @@ OPT_DIR holds G<value>/command.csv written by `swimkit optimize --medium granula
 Prints one JSON line per (command, G) with the probabilities for the model's 10-cycle window and
 for the auto window (twice the free crossing time), from the same trajectories. Joint stops at
 75 deg (ObstacleConfig's default); the optimised command runs through the cable scheme it was
-synthesised for (cable_reference = its target gait).
+synthesised for (cable_reference = its target gait), on the paper's robot (spool servos), slowed
+to a period its spools can follow (swimkit.analysis.obstacles.executable; period_s in the output).
+The G values are those of OPT_DIR's G<value> folders.
 """
 
 import json
@@ -35,14 +37,16 @@ def main():
     opt_dir = Path(sys.argv[1])
     n_opt = int(sys.argv[2]) if len(sys.argv) > 2 else 8
     n_circ = int(sys.argv[3]) if len(sys.argv) > 3 else 6
-    for G in (0.0, 0.25, 0.5, 0.75, 1.0):
+    values = sorted(float(d.name[1:]) for d in opt_dir.iterdir() if d.is_dir() and d.name.startswith("G")
+                    and (d / "command.csv").is_file())
+    for G in values:
         for name in ("optimised", "circle"):
             kw = {}
             if name == "optimised":
                 tag = f"{G:g}"
                 kw["command"] = ob.read_command_csv(opt_dir / f"G{tag}" / "command.csv")
                 kw["cable_reference"] = ob.read_command_target(opt_dir / f"G{tag}" / "command.csv")
-            cfg = ob.ObstacleConfig(G=G, window_cycles=None, **kw)
+            cfg = ob.executable(ob.ObstacleConfig(G=G, window_cycles=None, **kw))
             t0 = time.perf_counter()
             res = ob.run_trials(cfg, n_opt if name == "optimised" else n_circ)
             body = res.trajectory.body
@@ -54,7 +58,7 @@ def main():
                 oo, pp = np.meshgrid(offs, phs, indexing="ij")
                 ten = [ob.evaluate_run(res.trajectory, b, res.free, phase_row[float(pp.ravel()[b])], res.layout,
                                        contact, body, oo.ravel()[b], pp.ravel()[b], 10) for b in range(oo.size)]
-            out = {"command": name, "G": G, "cycles": res.config.cycles,
+            out = {"command": name, "G": G, "cycles": res.config.cycles, "period_s": cfg.command.period,
                    "free_displacement_per_cycle_bl": res.runs[0].free_displacement_per_cycle_bl,
                    "window_10": summary(ten) if ten else None, "window_auto": summary(res.runs),
                    "failed_trials": len(res.failures),

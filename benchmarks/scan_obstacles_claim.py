@@ -4,9 +4,12 @@ Usage: python benchmarks/scan_obstacles_claim.py OPT_DIR [N]
 OPT_DIR holds G0/command.csv and G1/command.csv written by
 `swimkit optimize --medium granular --G <value> --out OPT_DIR/G<value>`.
 One parameter at a time from the default (paper row: pillar diameter 0.05 m, spacing 0.17 m,
-torque limit 1.4 N m, friction 0.3; joint stops at 75 deg), N x N trials per cell (default 4),
-seeded (seed 0), auto window (twice the free crossing time). The pillar-size scan keeps the
-opening (spacing - diameter = 0.12 m) fixed. Prints one JSON line per (parameter, value, G).
+friction 0.3; joint stops at 75 deg; the paper's robot, spool servos), N x N trials per cell
+(default 4), seeded (seed 0), the model's 10-cycle window; every optimised command slowed to a
+period the robot's spools can follow (swimkit.analysis.obstacles.executable). The pillar-size
+scan keeps the opening (spacing - diameter = 0.12 m) fixed; the actuator rows replace the robot by
+ideal spools, alone or behind the older yielding joint torque limit. Prints one JSON line per
+(parameter, value, G).
 """
 
 import json
@@ -20,9 +23,11 @@ from swimkit.analysis import obstacles as ob
 from swimkit.errors import ConvergenceError
 
 SCAN = [("default", None, {}),
-        *[("gap_m", s - 0.05, {"spacing": s}) for s in (0.13, 0.145, 0.21)],
+        *[("gap_m", round(s - 0.05, 3), {"spacing": s}) for s in (0.13, 0.145, 0.18, 0.19, 0.21)],
+        *[("k_skin_rel", k, {"k_skin": k * 1.3}) for k in (0.05, 0.1)],  # tau_ref = (C_S + C_F) L^2 = 1.3 N m
         *[("pillar_diameter_m", d, {"pillar_diameter": d, "spacing": d + 0.12}) for d in (0.025, 0.10, 0.15)],
-        *[("torque_limit_n_m", t, {"torque_limit": t}) for t in (0.5, 0.8, 3.0, None)],
+        ("actuator", "ideal spools", {"robot": "ideal"}),
+        *[("actuator", f"ideal spools, yielding {t:g} N m", {"robot": "ideal", "torque_limit": t}) for t in (1.4, 3.0)],
         *[("friction", m, {"friction": m}) for m in (0.0, 0.6, 1.0)]]
 
 
@@ -33,7 +38,7 @@ def main():
                 ob.read_command_target(opt_dir / f"G{G:g}" / "command.csv")) for G in (0.0, 1.0)}
     for name, value, kw in SCAN:
         for G in (0.0, 1.0):
-            cfg = ob.ObstacleConfig(G=G, command=cmds[G][0], cable_reference=cmds[G][1], window_cycles=None, **kw)
+            cfg = ob.executable(ob.ObstacleConfig(G=G, command=cmds[G][0], cable_reference=cmds[G][1], **kw))
             t0 = time.perf_counter()
             try:
                 res = ob.run_trials(cfg, n)
@@ -49,7 +54,8 @@ def main():
                    "saturated_fraction": float(np.mean([r.saturated for r in runs])),
                    "mean_progress_bl": float(np.mean([r.forward_progress_bl for r in runs])),
                    "free_bl_per_cycle": runs[0].free_displacement_per_cycle_bl,
-                   "cycles": res.config.cycles, "elapsed_s": time.perf_counter() - t0}
+                   "cycles": res.config.cycles, "period_s": cfg.command.period,
+                   "elapsed_s": time.perf_counter() - t0}
             print(json.dumps(out), flush=True)
 
 

@@ -241,7 +241,9 @@ def test_trial_grid_is_seeded_and_covers_one_period():
 def test_stiffness_convergence_and_penetration():
     """One run of the circular command at G = 0 onto the paper row (granular, coarse body): the
     outcome is the same at k = 1e4 and 1e5 N/m, the forward progress agrees within 5%, and the
-    penetration stays below 2 mm at the default k (and shrinks about tenfold at 1e5)."""
+    penetration stays below 3 mm at the default k (and shrinks about tenfold at 1e5). With the
+    paper's robot the G = 0 body does not yield (its spools hold up to 5.9 N m at the joint), so it
+    presses harder than behind the older yielding 1.4 N m limit (2.4 mm against 1.9 mm)."""
     sw = ob.SwimmerConfig(medium="granular", elements_per_link=6)
     res = {}
     for k in (1e4, 1e5):
@@ -249,7 +251,7 @@ def test_stiffness_convergence_and_penetration():
         res[k] = ob.run(cfg)
     a, b = res[1e4].runs[0], res[1e5].runs[0]
     assert a.outcome != "no-entry" and a.outcome == b.outcome
-    assert a.max_penetration_m < 2e-3
+    assert a.max_penetration_m < 3e-3
     assert b.max_penetration_m < 0.3 * a.max_penetration_m
     assert b.forward_progress_bl == pytest.approx(a.forward_progress_bl, rel=0.05)
 

@@ -220,3 +220,19 @@ def test_power_balance_with_spool_servos(paper_free):
     e = paper_free.energetics(discard=1)
     np.testing.assert_allclose(e.actuator_work_per_cycle_j, e.work_per_cycle_j, rtol=0.02)
     assert np.all(e.work_per_cycle_j > 0)
+
+
+def test_executable_slows_a_command_the_spools_cannot_follow():
+    from swimkit.analysis import obstacles as ob
+
+    fast = sk.CircleGait(amplitude=math.radians(60), period=2.0)  # bound rate 1.7 x 3.3 rad/s at G = 1
+    cfg = ob.ObstacleConfig(G=1.0, command=fast)
+    j = sk.CableJoints.for_command(fast, 1.0, MED, 0.1, servo=SERVO)
+    assert float(j.spool_rate_fraction(fast)) > 2.0
+    slow = ob.executable(cfg)
+    assert slow.command.period > cfg.command.period
+    j2 = sk.CableJoints.for_command(slow.command, 1.0, MED, 0.1, servo=SERVO)
+    assert float(j2.spool_rate_fraction(slow.command)) == pytest.approx(0.95, rel=1e-3)
+    # ideal spools and a command the spools follow are left alone
+    assert ob.executable(ob.ObstacleConfig(G=1.0, command=fast, robot="ideal")).command.period == 2.0
+    assert ob.executable(ob.ObstacleConfig(G=0.0)).command.period == 10.0

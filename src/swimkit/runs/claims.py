@@ -18,7 +18,8 @@ Each claim's record: ``holds``, ``value``, ``threshold``, ``margin`` (how far in
 value lies, positive where it holds, in the value's units). With ``robustness = N`` it samples N
 points of a Latin hypercube over a box around the request (skin, cable, slack, C_F / C_S and gamma0
 each +-10 %, the amplitude +-5 deg) and adds ``robust_fraction``, the share of the box where each
-claim holds (the fast claims only: the slow ones at the request alone).
+claim holds (the fast claims only: the slow ones at the request alone), and
+``mapped_together_robust_fraction``, the share where the seven mapped claims hold together.
 """
 
 from __future__ import annotations
@@ -154,6 +155,7 @@ class ClaimsResult:
     robustness_failed: int
     elapsed_s: float
     provenance: dict
+    mapped_together_fraction: float | None = None
 
     @property
     def all_hold(self) -> bool:
@@ -162,6 +164,7 @@ class ClaimsResult:
     def to_dict(self) -> dict:
         return {"claims": {c.name: c.to_dict() for c in self.claims}, "all_hold": self.all_hold,
                 "robustness_points": self.robustness_points, "robustness_failed": self.robustness_failed,
+                "mapped_together_robust_fraction": self.mapped_together_fraction,
                 "parameters": self.request.parameters(), "provenance": self.provenance}
 
     def table(self) -> str:
@@ -176,6 +179,8 @@ class ClaimsResult:
                 line += "  " + ("   -" if c.robust_fraction is None else f"{c.robust_fraction:5.2f}")
             lines.append(line)
         lines.append(f"all hold: {'yes' if self.all_hold else 'no'}")
+        if self.mapped_together_fraction is not None:
+            lines.append(f"the mapped claims hold together at {self.mapped_together_fraction:.2f} of the box")
         return "\n".join(lines)
 
 
@@ -261,20 +266,25 @@ def run(request: ClaimsRequest, progress=None) -> ClaimsResult:
         claims.append(obstacles_claim(request))
         tick()
     held = {c.name: 0 for c in claims if c.name not in SLOW_CLAIMS}
-    failed = 0
+    failed = together = 0
     for cable, amp in points:
         try:
-            for c in mapped_claims(request, cable, amp):
-                held[c.name] += int(c.holds)
+            verdicts = [c.holds for c in mapped_claims(request, cable, amp)]
+            for name, v in zip(held, verdicts):
+                held[name] += int(v)
+            together += int(all(verdicts))
         except ConvergenceError:
             failed += 1
         tick()
+    joint = None
     if points:
         ok = max(len(points) - failed, 1)
         claims = [replace(c, robust_fraction=held[c.name] / ok) if c.name in held else c for c in claims]
+        joint = together / ok
     prov = provenance(request=request.parameters(), frame="average", units="BL per cycle; deg; tau_ref")
     return ClaimsResult(request=request, claims=tuple(claims), robustness_points=len(points),
-                        robustness_failed=failed, elapsed_s=time.perf_counter() - t0, provenance=prov)
+                        robustness_failed=failed, elapsed_s=time.perf_counter() - t0, provenance=prov,
+                        mapped_together_fraction=joint)
 
 
 def _is_default(request: ClaimsRequest) -> bool:
