@@ -29,7 +29,7 @@ def test_command_file_target_is_read_back(tmp_path):
     # sized on the target: A_psi is the target's peak, not the command's
     cfg = ob.ObstacleConfig(command=cmd, cable_reference=target, G=0.5)
     body, medium = cfg.swimmer.build()
-    amp = np.degrees(cfg.joints(medium, body, 1).joints.amplitude)
+    amp = np.degrees(cfg.joints(medium, body, 1).amplitude)
     np.testing.assert_allclose(amp, [70.0, 65.0], atol=0.05)
     no_target = tmp_path / "psi_only.csv"
     no_target.write_text("t_s,psi1_deg,psi2_deg\n" + "".join(f"{a:.4f},{b:.4f},{c:.4f}\n" for a, b, c in
@@ -39,9 +39,10 @@ def test_command_file_target_is_read_back(tmp_path):
 
 def test_snapshot_runs_swim_the_synthesised_gait():
     """The free runs beside the pillars run the command through the cable scheme it was learned
-    through: without the actuators' torque limit they reproduce the displacement the synthesis
-    verified; with the robot's 1.4 N m limit the motors saturate (the default skin of 0.4 tau_ref
-    is a load on them) and the runs say so. The contact mask marks real contact."""
+    through: with ideal spools they reproduce the displacement the synthesis verified; behind the
+    older yielding 1.4 N m joint limit the motors saturate (the default skin of 0.4 tau_ref is a
+    load on them) and the runs say so; the paper's robot, slowed to a period its spools follow,
+    swims within 0.01 of it, no spool stalled in the free run. The contact mask marks real contact."""
     from dataclasses import replace
 
     spec = FIGURES["obstacles"]
@@ -49,12 +50,17 @@ def test_snapshot_runs_swim_the_synthesised_gait():
     c = res.commands
     for G, run, touch in zip(res.config.snapshot_G, res.runs, res.touching):
         i = c.G.index(G)
-        unlimited = ob.run(replace(c.config(res.config.obstacle, G), torque_limit=None),
-                           offsets=(res.config.offset,), phases_deg=(res.config.phase_deg,))
+        where = dict(offsets=(res.config.offset,), phases_deg=(res.config.phase_deg,))
+        base = c.config(res.config.obstacle, G)
+        unlimited = ob.run(replace(base, robot="ideal"), **where)
         free_dx = unlimited.runs[0].free_displacement_per_cycle_bl
         assert abs(free_dx - c.displacement_bl[i]) < 0.01, (G, free_dx, c.displacement_bl[i])
         assert not unlimited.runs[0].saturated
-        assert run.runs[0].saturated  # the 1.4 N m actuators at their limit
+        yielding = ob.run(replace(base, robot="ideal", torque_limit=1.4), **where)
+        assert yielding.runs[0].saturated  # the 1.4 N m actuators at their limit
+        robot = ob.run(ob.executable(base), **where)
+        assert abs(robot.runs[0].free_displacement_per_cycle_bl - c.displacement_bl[i]) < 0.01
+        assert robot.free.actuation(discard=1).stall_fraction().max() == 0.0
         assert touch.shape == run.trajectory.t.shape
         assert touch.any() == (run.runs[0].contact_fraction > 0)
     assert "| 0 |" in spec.summary(res) and "| 1 |" in spec.summary(res)

@@ -13,7 +13,8 @@ from .types import finite, integer_in, number_in, range_text
 
 NAME = "obstacles"
 HELP = "a compliant swimmer among rigid pillars: outcome, metrics, trials"
-DESCRIPTION = ("Run the swimmer through the cable scheme among rigid pillars (capsule contact, actuator torque "
+DESCRIPTION = ("Run the swimmer through the cable scheme among rigid pillars (capsule contact, the paper robot's spool "
+               "servos by default, actuator torque "
                "limit) and report the outcome of one run, or the traversal probability of an N x N grid of "
                "trials over start offset x phase (docs/obstacles.md). --command takes the command.csv that "
                "`swimkit optimize --out` writes (one column per joint). --links N: an N-link body with --gait "
@@ -57,12 +58,14 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                         "(default 10)")
     g.add_argument("--auto-window", action="store_true",
                    help="window = twice the cycles the free speed needs to pass the layout")
-    g.add_argument("--torque-limit", type=TORQUE, default=1.4, metavar="NM",
-                   help=f"actuator stall torque, {range_text(TORQUE)} (default 1.4; 0: no limit)")
+    g.add_argument("--torque-limit", type=TORQUE, default=None, metavar="NM",
+                   help=f"the older idealisation: a yielding actuator's stall torque at the joint, {range_text(TORQUE)} "
+                        "(with --robot ideal only; default none; 0: none)")
     g.add_argument("--contact-stiffness", type=CONTACT_K, default=1e4, metavar="N_PER_M",
                    help=f"contact stiffness k, {range_text(CONTACT_K)} (default 1e4)")
     g.add_argument("--friction", type=FRICTION, default=0.3, metavar="MU",
                    help=f"Coulomb friction coefficient, {range_text(FRICTION)} (default 0.3)")
+    opt.add_robot(p)
     opt.add_output(p, out_help="write trajectory.nc, pillars.csv and obstacles.png here (path; created if missing)")
     p.add_argument("--animate", default=None, metavar="FILE.gif", help="write a GIF of the (first) run (path)")
     from .simulate import add_trial_out_options
@@ -107,7 +110,8 @@ def config_from_args(args):
         swimmer=swimmer, command=command, G=opt.value(args, "G"), layout=layout,
         pillar_diameter=args.pillar_diameter, spacing=args.spacing, seed=opt.value(args, "seed", 0), cycles=args.cycles,
         steps_per_cycle=opt.value(args, "steps_per_cycle"),
-        torque_limit=args.torque_limit if args.torque_limit > 0 else None, stiffness=args.contact_stiffness,
+        robot=opt.robot_value(args), torque_limit=args.torque_limit if args.torque_limit else None,
+        stiffness=args.contact_stiffness,
         friction=args.friction, k_skin=args.k_skin, k_cable=args.k_cable, slack_ratio=opt.value(args, "slack_ratio"),
         window_cycles=None if args.auto_window else args.window_cycles, joint_limit_deg=opt.joint_limit_deg(args),
         cable_reference=reference)

@@ -12,7 +12,8 @@ from files) so the figure is reproducible from its config alone:
    learning loop (:func:`swimkit.optimize.commands.synthesize_commands`, as the optimisation
    study does), the scheme sized on the optimum (``cable_reference``);
 3. :mod:`swimkit.analysis.obstacles` runs them (and the paper's circle, A = 60 deg) on the
-   default row with the default contact, torque limit and joint stops.
+   default row with the default contact, the paper's robot (spool servos) and joint stops, each
+   optimised command slowed if need be to a period the robot's spools can follow.
 
 Two computations: :func:`run_snapshots` (one run per G of ``snapshot_G`` at one offset and
 phase; Figs. obstacles and zoomobstacles) and :func:`run_probability` (an N x N trial grid per
@@ -93,8 +94,10 @@ class OptimisedCommands:
     displacement_bl: tuple
 
     def config(self, base: ob.ObstacleConfig, G: float) -> ob.ObstacleConfig:
+        """The obstacle run of the command of ``G``, slowed if need be to a period the robot's spools
+        can follow (:func:`swimkit.analysis.obstacles.executable`; unchanged for ideal spools)."""
         i = self.G.index(float(G))
-        return replace(base, G=float(G), command=self.commands[i], cable_reference=self.optimum.gait)
+        return ob.executable(replace(base, G=float(G), command=self.commands[i], cable_reference=self.optimum.gait))
 
 
 def optimised_commands(config: ObstacleFigureConfig, G_values) -> OptimisedCommands:
@@ -191,7 +194,7 @@ def snapshot_markdown(result: SnapshotResult) -> str:
              f"{math.degrees(cfg.problem.joint_limit):g} deg box; learned through the cable scheme, "
              f"{cfg.synthesis.iterations} iterations) on the {cfg.obstacle.layout} layout, start offset "
              f"{cfg.offset:g} m, phase {cfg.phase_deg:g} deg, joint stops "
-             f"{cfg.obstacle.joint_limit_deg} deg, torque limit {cfg.obstacle.torque_limit} N m, "
+             f"{cfg.obstacle.joint_limit_deg} deg, robot {cfg.obstacle.robot.name}, "
              f"friction {cfg.obstacle.friction:g}, {_window(cfg.obstacle)}.", "",
              "| G | outcome | cycles to traverse | free BL/cycle | progress BL | peak force N | "
              "head / tail RMS deviation in contact deg |", "|---|---|---|---|---|---|---|"]
@@ -209,7 +212,7 @@ def probability_markdown(result: ProbabilityResult) -> str:
     cfg = result.config
     lines = [f"Traversal probability on the {cfg.obstacle.layout} layout, {cfg.trials} x {cfg.trials} trials "
              f"(offset x phase, seed {cfg.obstacle.seed}), {_window(cfg.obstacle)}, joint stops "
-             f"{cfg.obstacle.joint_limit_deg} deg, torque limit {cfg.obstacle.torque_limit} N m. Optimised: "
+             f"{cfg.obstacle.joint_limit_deg} deg, robot {cfg.obstacle.robot.name}. Optimised: "
              f"the rigid optimum learned through the cable scheme at each G; circle A = "
              f"{cfg.circle_amplitude_deg:g} deg.", "",
              "| command | G | free BL/cycle | traversal | jam | n (failed) | saturated |", "|---|---|---|---|---|---|---|"]

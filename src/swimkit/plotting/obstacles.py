@@ -88,6 +88,15 @@ def animate_obstacle_run(traj, layout, path, row: int = 0, frames: int = 120, fp
     FuncAnimation(fig, draw, frames=frames, blit=False).save(str(path), writer=PillowWriter(fps=fps))
 
 
+def actuator_text(config) -> str:
+    """How an obstacle config drives its cables, in a few words."""
+    if config.torque_limit is not None:
+        return f"ideal spools behind a yielding {config.torque_limit:g} N m joint limit"
+    if config.robot.servo is None:
+        return "ideal spools"
+    return f"{config.robot.name} robot's spool servos"
+
+
 def _suptitle(fig, swimmer, extra: str) -> None:
     fig.suptitle(f"{extra}\n{swimmer.label()}", fontsize=8)
 
@@ -112,7 +121,7 @@ def save_obstacle_snapshots(result, path, snapshots: int = 9):
         ax.set_xlim(*xl)
         ax.set_ylim(*yl)
     _suptitle(fig, cfg.swimmer, f"Fig. obstacles: optimised command among rigid pillars (cable scheme, stops "
-                                f"{cfg.obstacle.joint_limit_deg:g} deg, tau_max {cfg.obstacle.torque_limit:g} N m); "
+                                f"{cfg.obstacle.joint_limit_deg:g} deg, {actuator_text(cfg.obstacle)}); "
                                 f"world frame = start frame")
     return save(fig, path)
 
