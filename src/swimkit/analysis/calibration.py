@@ -35,6 +35,7 @@ from ..errors import ConvergenceError, InputError
 from ..gaits.base import Gait
 from ..geometry.body import Body
 from ..joints.cable import DEFAULT_SLACK_RATIO, CableJoints
+from ..joints.paper_robot import JOINT_LIMIT_RAD
 from ..joints.springs import LinearSpring
 from ..media.granular import GranularMedium
 from ..provenance import provenance
@@ -73,7 +74,7 @@ class CalibrationModel:
     k_skin: float = 0.52
     k_cable: float = 65.0
     slack_ratio: float = DEFAULT_SLACK_RATIO
-    joint_limit: float | None = math.radians(75.0)
+    joint_limit: float | None = JOINT_LIMIT_RAD
     stiffness: float = 2.6
     cycles: int = 7
     discard: int = 2
@@ -102,6 +103,9 @@ class CalibrationModel:
         return replace(self, medium=med, **own)
 
     def joints(self, G: np.ndarray):
+        """The joint model at the compliances ``G``. Not :class:`~swimkit.runs.specs.CablesSpec`:
+        the model holds its fitted joint limit in rad, and a rad -> deg -> rad round trip is not
+        exact in the last bit."""
         if self.compliance == "spring":
             return LinearSpring(K=self.stiffness)
         return CableJoints(G=np.asarray(G, float), amplitude=self.command.max_abs_angle(), k_skin=self.k_skin,

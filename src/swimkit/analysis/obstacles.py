@@ -53,9 +53,11 @@ from ..gaits.fourier import FourierGait
 from ..gaits.gait_csv import joint_columns
 from ..gaits.shifted import PhaseShifted
 from ..joints.actuator import DEFAULT_TORQUE_LIMIT, TorqueLimited
-from ..joints.cable import DEFAULT_SLACK_RATIO, CableJoints
+from ..joints.cable import DEFAULT_SLACK_RATIO
+from ..joints.paper_robot import JOINT_LIMIT_DEG
 from ..provenance import provenance
-from ..validation import check_int, check_nonnegative, check_positive
+from ..runs.specs import CablesSpec
+from ..validation import check_int, check_positive
 
 ENTRY_GAP = 0.01
 WINDOW_CYCLES = 10
@@ -181,11 +183,11 @@ class ObstacleConfig:
     k_cable: float | None = None
     slack_ratio: float = DEFAULT_SLACK_RATIO
     window_cycles: int | None = WINDOW_CYCLES
-    joint_limit_deg: float | None = 75.0
+    joint_limit_deg: float | None = JOINT_LIMIT_DEG
     cable_reference: Gait | None = None
 
     def __post_init__(self) -> None:
-        check_nonnegative("G", self.G)
+        self.joints_spec()  # checks G, once (:class:`~swimkit.runs.specs.CablesSpec`)
         if self.window_cycles is not None:
             check_int("window_cycles", self.window_cycles, 1, 10000)
         if isinstance(self.layout, str) and self.layout not in LAYOUTS:
@@ -206,7 +208,7 @@ class ObstacleConfig:
                              "cable_reference")
 
     def build(self):
-        """``(body, medium, joints_for(G array), layout)``."""
+        """``(body, medium, layout)``; the joints come from :meth:`joints`."""
         body, medium = self.swimmer.build()
         return body, medium, self.build_layout(body)
 
@@ -228,12 +230,16 @@ class ObstacleConfig:
             return hex_lattice(x0, spacing=s, diameter=d)
         return random_field(x0, diameter=d, min_gap=max(s - d, 0.0), seed=self.seed)
 
+    def joints_spec(self, n: int = 1) -> CablesSpec:
+        """The cable scheme of the run, ``n`` batch rows at :attr:`G`."""
+        return CablesSpec(G=(float(self.G),) * n, k_skin=self.k_skin, k_cable=self.k_cable,
+                          slack_ratio=self.slack_ratio, joint_limit_deg=self.joint_limit_deg)
+
     def joints(self, medium, body, n: int):
-        kw = {k: v for k, v in (("k_skin", self.k_skin), ("k_cable", self.k_cable)) if v is not None}
-        limit = None if self.joint_limit_deg is None else math.radians(self.joint_limit_deg)
+        """The cable joints of ``n`` batch rows sized on :attr:`cable_reference` (or the command),
+        behind the actuators' torque limit."""
         ref = self.command if self.cable_reference is None else self.cable_reference
-        j = CableJoints.for_command(ref, np.full(n, float(self.G)), medium, body.link_length,
-                                    slack_ratio=self.slack_ratio, joint_limit=limit, **kw)
+        j = self.joints_spec(n).build(ref, medium, body.link_length)
         return j if self.torque_limit is None else TorqueLimited(j, self.torque_limit)
 
     def contact(self, layout, medium) -> PillarContact:

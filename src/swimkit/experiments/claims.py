@@ -35,12 +35,12 @@ import numpy as np
 
 from ..errors import InputError
 from ..gaits import CircleGait
-from ..joints import CableJoints
-from ..joints.base import torque_scale
 from ..joints.cable import DEFAULT_K_CABLE_REL, DEFAULT_K_SKIN_REL, DEFAULT_SLACK_RATIO
+from ..joints.paper_robot import JOINT_LIMIT_DEG
 from ..media.granular import GranularMedium
 from ..media.presets import plastic_spheres_6mm
 from ..provenance import provenance
+from ..runs.specs import CablesSpec
 from .swimmer import SwimmerConfig
 
 _PRESET = plastic_spheres_6mm()
@@ -131,7 +131,7 @@ class CableParameters:
     k_skin_rel, k_cable_rel : float
         Skin and taut-cable stiffness in units of the medium's torque scale tau_ref.
     stops : bool
-        Hard joint stops at +-75 deg (the robot's range).
+        Hard joint stops at +-:data:`~swimkit.joints.paper_robot.JOINT_LIMIT_DEG` (the robot's range, 75 deg).
     friction_ratio : float
         Granular C_F / C_S.
     gamma0_deg : float
@@ -144,6 +144,11 @@ class CableParameters:
     stops: bool = True
     friction_ratio: float = _PRESET.C_F / _PRESET.C_S
     gamma0_deg: float = math.degrees(_PRESET.gamma0)
+
+    def joints_spec(self) -> CablesSpec:
+        """The cable scheme at the six :data:`CLAIM_G` (stiffnesses in units of tau_ref)."""
+        return CablesSpec(G=CLAIM_G, k_skin_rel=self.k_skin_rel, k_cable_rel=self.k_cable_rel,
+                          slack_ratio=self.slack_ratio, joint_limit_deg=JOINT_LIMIT_DEG if self.stops else None)
 
     def medium(self, base: GranularMedium) -> GranularMedium:
         from dataclasses import replace
@@ -200,7 +205,7 @@ def CLAIMS_PRESET() -> tuple[GranularMedium, dict]:
     medium = p.medium(plastic_spheres_6mm())
     tau = (medium.C_S + medium.C_F) * 0.10 ** 2
     return medium, {"k_skin": p.k_skin_rel * tau, "k_cable": p.k_cable_rel * tau, "slack_ratio": p.slack_ratio,
-                    "joint_limit_deg": 75.0}
+                    "joint_limit_deg": JOINT_LIMIT_DEG}
 
 
 def measure(params: CableParameters, config: ClaimsMapConfig) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -212,12 +217,7 @@ def measure(params: CableParameters, config: ClaimsMapConfig) -> tuple[np.ndarra
     medium = params.medium(base)
     A = math.radians(config.amplitude_deg)
     cmd = CircleGait(amplitude=A, period=config.period)
-    speed = float(np.max(np.abs(cmd.sample(256)[2]))) * body.link_length
-    tau = torque_scale(medium, body.link_length, speed)
-    joints = CableJoints.for_command(cmd, np.asarray(CLAIM_G), medium, body.link_length,
-                                     k_skin=params.k_skin_rel * tau, k_cable=params.k_cable_rel * tau,
-                                     slack_ratio=params.slack_ratio,
-                                     joint_limit=math.radians(75.0) if params.stops else None)
+    joints = params.joints_spec().build(cmd, medium, body.link_length)
     traj = simulate(body, medium, joints, cmd, cycles=config.cycles, steps_per_cycle=config.steps_per_cycle)
     d = traj.displacement_per_cycle(config.discard)[0]
     loop = traj.alpha[:, traj.last_cycle()][:, :-1]

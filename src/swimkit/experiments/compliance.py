@@ -31,13 +31,14 @@ from ..errors import InputError
 from ..gaits import SampledGait
 from ..gaits.base import Gait
 from ..io.objects import from_json, register, to_json
-from ..joints import CableJoints, JointModel, LinearSpring, RigidJoints
-from ..joints.base import torque_scale
+from ..joints import CableJoints, JointModel, LinearSpring
 from ..joints.cable import DEFAULT_SLACK_RATIO
+from ..joints.paper_robot import JOINT_LIMIT_DEG
 from ..mechanics.displacement import area_integral
 from ..mechanics.fields import ConnectionField, ShapeGrid, compute_field
 from ..mechanics.frames import conjugate, offset_and_gradient_at, offset_at, transform_velocity
 from ..provenance import provenance
+from ..runs.specs import CablesSpec, JointsSpec, RigidSpec, SpringsSpec
 from ..validation import check_int, check_nonnegative, check_positive
 from . import predictions
 from .swimmer import SwimmerConfig
@@ -112,7 +113,7 @@ class CompliantRunConfig:
     discard: int = 2
     steps_per_cycle: int = 200
     grid_points: int = 41
-    joint_limit_deg: float | None = 75.0
+    joint_limit_deg: float | None = JOINT_LIMIT_DEG
     mass_kg: float | None = None
     gait: str = "circle"
     wave_number: float = 0.5
@@ -124,10 +125,6 @@ class CompliantRunConfig:
         self.swimmer.require_grid_frame("a compliant run")
         if self.compliance not in COMPLIANCE:
             raise InputError(f"compliance must be one of {COMPLIANCE}, got {self.compliance!r}")
-        if len(self.G_values) == 0:
-            raise InputError("G needs at least one value")
-        for g in self.G_values:
-            check_nonnegative("G", g)
         check_positive("amplitude", self.amplitude_deg, "deg")
         if self.amplitude_deg > 90:
             raise InputError(f"amplitude must be in (0, 90] deg, got {self.amplitude_deg!r}")
@@ -151,6 +148,8 @@ class CompliantRunConfig:
             check_nonnegative("k_skin", self.k_skin, "N m/rad")
         if self.k_cable is not None:
             check_positive("k_cable", self.k_cable, "N m/rad")
+        if self.compliance == "cable":
+            self.joints_spec()  # checks G, once (:class:`~swimkit.runs.specs.CablesSpec`)
 
     def command(self) -> Gait:
         """The commanded gait psi(t): the circle, or the serpenoid wave over the body's joints."""
@@ -158,22 +157,19 @@ class CompliantRunConfig:
 
         return build_gait(self.gait, self.amplitude_deg, self.period, self.wave_number, self.swimmer.n_joints)
 
+    def joints_spec(self) -> JointsSpec:
+        """The joint spec of the run (:data:`~swimkit.runs.specs.JointsSpec`): cables batched over
+        ``G_values``, springs over a tuple of stiffnesses."""
+        if self.compliance == "rigid":
+            return RigidSpec()
+        if self.compliance == "spring":
+            return SpringsSpec(stiffness=self.stiffness)
+        return CablesSpec(G=tuple(self.G_values), k_skin=self.k_skin, k_cable=self.k_cable,
+                          slack_ratio=self.slack_ratio, joint_limit_deg=self.joint_limit_deg)
+
     def joints(self, body_link_length: float, medium) -> JointModel:
         """The joint model, batched over ``G_values`` for the cable scheme."""
-        cmd = self.command()
-        if self.compliance == "rigid":
-            return RigidJoints()
-        if self.compliance == "spring":
-            speed = float(np.max(np.abs(cmd.sample(256)[2]))) * body_link_length
-            nj = cmd.n_joints
-            if isinstance(self.stiffness, tuple):
-                return LinearSpring(K=np.asarray(self.stiffness)[:, None, None] * np.eye(nj), n_joints=nj)
-            K = 2.0 * torque_scale(medium, body_link_length, speed) if self.stiffness is None else self.stiffness
-            return LinearSpring(K=K, n_joints=nj)
-        limit = None if self.joint_limit_deg is None else math.radians(self.joint_limit_deg)
-        return CableJoints.for_command(cmd, np.asarray(self.G_values, float), medium, body_link_length,
-                                       k_skin=self.k_skin, k_cable=self.k_cable, slack_ratio=self.slack_ratio,
-                                       joint_limit=limit)
+        return self.joints_spec().build(self.command(), medium, body_link_length)
 
 
 register(CompliantRunConfig)  # stored as a JSON record in result files

@@ -32,6 +32,7 @@ from ..errors import ConvergenceError, InputError
 from ..joints import JointModel, LinearSpring, RigidJoints
 from ..joints.base import torque_scale
 from ..joints.cable import DEFAULT_SLACK_RATIO
+from ..joints.paper_robot import JOINT_LIMIT_DEG
 from ..gaits import FourierGait
 from ..optimize.commands import (JOINT_LIMIT_TOLERANCE_DEG, CommandCheck, EndToEndResult, SynthesisResult,
                                  SynthesisSettings, cable_joints_for_target, optimize_command_end_to_end,
@@ -80,7 +81,7 @@ class OptimizeConfig:
     k_skin: float | None = None
     k_cable: float | None = None
     slack_ratio: float = DEFAULT_SLACK_RATIO
-    joint_limit_deg: float = 75.0
+    joint_limit_deg: float = JOINT_LIMIT_DEG
     problem: EmergentProblem = field(default_factory=lambda: EmergentProblem(grid_points=31, refine_iterations=15))
     synthesis: SynthesisSettings = field(default_factory=lambda: SynthesisSettings(iterations=15))
     end_to_end: bool = False

@@ -33,6 +33,7 @@ import numpy as np
 from .._version import __version__
 from ..errors import InputError
 from ..experiments.swimmer import SwimmerConfig
+from ..joints.paper_robot import JOINT_LIMIT_DEG
 from ..mechanics.directional import DEFAULT_DIRECTIONS, DirectionalField, compute_directional_field
 from ..mechanics.fields import ConnectionField, ShapeGrid, _not_a_knot_second_derivatives, compute_field
 from ..mechanics.frames import conjugate, offset_at, to_optimal_frame
@@ -76,7 +77,7 @@ class ExplorerConfig:
     grid: int = 41
     range_deg: float = 90.0
     directions: int = DEFAULT_DIRECTIONS
-    joint_limit_deg: float = 75.0
+    joint_limit_deg: float = JOINT_LIMIT_DEG
     amplitude_deg: float = 60.0
     period: float = 10.0
     G_values: tuple = DEFAULT_G

@@ -59,6 +59,7 @@ import numpy as np
 from ..errors import ConvergenceError, InputError
 from ..gaits import FourierGait, SerpenoidGait
 from ..geometry.body import Body
+from ..joints.paper_robot import JOINT_LIMIT_RAD
 from ..media.base import Medium
 from ..provenance import provenance
 from ..validation import check_int, check_positive, check_range
@@ -100,7 +101,7 @@ class ChainProblem:
         Lower bound of the first harmonic's share of the mean-square joint speed.
     """
 
-    joint_limit: float = math.radians(75.0)
+    joint_limit: float = JOINT_LIMIT_RAD
     order: int = 3
     period: float = 10.0
     n_samples: int = 128

@@ -32,6 +32,7 @@ from ..gaits import FourierGait
 from ..gaits.base import Gait
 from ..geometry.body import Body
 from ..joints import CableJoints, JointModel, LinearSpring, StateDependentSpring
+from ..joints.paper_robot import JOINT_LIMIT_DEG, JOINT_LIMIT_RAD
 from ..media.base import Medium
 from ..validation import check_int, check_positive
 
@@ -309,12 +310,12 @@ class EndToEndResult:
     evaluations: int
     elapsed_s: float
     inside_box: np.ndarray | None = None
-    joint_limit_deg: float = 75.0
+    joint_limit_deg: float = JOINT_LIMIT_DEG
     tolerance_deg: float = JOINT_LIMIT_TOLERANCE_DEG
 
 
 def optimize_command_end_to_end(body: Body, medium: Medium, joints: JointModel, start: list[Gait],
-                                order: int = 3, joint_limit: float = math.radians(75.0), iterations: int = 20,
+                                order: int = 3, joint_limit: float = JOINT_LIMIT_RAD, iterations: int = 20,
                                 cycles: int = 3, discard: int = 1, steps_per_cycle: int = 200,
                                 penalty: float = 10.0, verify_cycles: int = 7, verify_discard: int = 2,
                                 target: Gait | None = None, max_rms_deg: float | None = None,

@@ -42,6 +42,7 @@ from ..errors import ConvergenceError, InputError
 from ..gaits import CircleGait, FourierGait, SampledGait
 from ..gaits.base import Gait
 from ..geometry.body import Body
+from ..joints.paper_robot import JOINT_LIMIT_RAD
 from ..media.base import Medium
 from ..mechanics.balance import balance
 from ..mechanics.directional import compute_directional_field
@@ -98,7 +99,7 @@ class EmergentProblem:
         Directions of the shape velocity on the half circle of the direction-aware grid.
     """
 
-    joint_limit: float = math.radians(75.0)
+    joint_limit: float = JOINT_LIMIT_RAD
     order: int = 3
     period: float = 10.0
     grid_points: int = 41

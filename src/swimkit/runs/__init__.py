@@ -1,0 +1,12 @@
+"""The application floor: the requests a user can make by name, built from shared specs.
+
+This first step holds the specs (:mod:`swimkit.runs.specs`): each field declares its unit,
+range, default, command-line flag and help text once (:mod:`swimkit.runs.params`), and the joint
+specs are the one builder of a run's joint model (``JointsSpec.build``).
+"""
+
+from .params import Param, param
+from .specs import CablesSpec, GaitSpec, JointsSpec, RigidSpec, RunSpec, SpringsSpec, SwimmerSpec, joints_spec
+
+__all__ = ["Param", "param", "SwimmerSpec", "JointsSpec", "RigidSpec", "SpringsSpec", "CablesSpec",
+           "GaitSpec", "RunSpec", "joints_spec"]
