@@ -1,7 +1,8 @@
 """The shared option groups of every ``swimkit`` command, their defaults and their applicability.
 
-Every option that sets up a run is defined once here, with one name, one range and one default,
-and added to each command that does that run:
+Every option that sets up a run is declared once, with one name, unit, range, default and help
+text, as a field of a spec in :mod:`swimkit.runs.specs`; this module adds it to each command that
+does that run (:func:`add_declared`), and :data:`DEFAULTS` is the table of the declared defaults:
 
 - **medium and body** (:func:`add_medium_body`): ``--medium --drag-ratio --drag-coefficient
   --head/--no-head --frame --links --link-length --elements``;
@@ -23,17 +24,15 @@ import argparse
 from dataclasses import dataclass
 
 from ..errors import InputError
+from ..runs import specs
+from ..runs.params import Param
 from . import types
 
 #: The defaults a user meets, one per option, the same in every command (the paper's robot and
 #: gait: granular medium, T head, 3 x 0.10 m links, circle A = 60 deg, T = 10 s, 7 cycles with
-#: 2 discarded, cable stops at 75 deg).
-DEFAULTS = {
-    "medium": "granular", "frame": "average", "links": 3, "link_length": 0.10, "elements": 12,
-    "gait": "circle", "amplitude": 60.0, "period": 10.0,
-    "G": 0.5, "slack_ratio": 1.7, "joint_limit": 75.0,
-    "cycles": 7, "discard": 2, "steps_per_cycle": 200, "prediction_grid": 41, "wave_number": 0.5,
-}
+#: 2 discarded, cable stops at 75 deg): the declared defaults of the specs
+#: (:func:`swimkit.runs.specs.cli_defaults`), keyed by option destination.
+DEFAULTS = specs.cli_defaults()
 
 #: Gait families of ``--gait`` (:func:`add_gait`'s ``families``): the circle (3 links) and the
 #: serpenoid travelling wave (any number of links).
@@ -43,56 +42,68 @@ GAIT_FAMILIES = ("circle", "serpenoid")
 #: obstacles with the serpenoid gait or a command file of one column per joint (``--command``).
 LINKS_COMMANDS = ("simulate", "sweep", "optimize", "field", "obstacles")
 
-AMPLITUDE = types.number_in(0.0, 90.0, "deg")
-PERIOD = types.number_in(0.0, 1e6, "s")
-LINK_LENGTH = types.number_in(0.0, 10.0, "m")
-POSITIVE_RATIO = types.number_in(0.0, None, "dimensionless")
-DRAG = types.number_in(0.0, None, "N s/m^2")
-STIFFNESS = types.number_in(0.0, None, "N m/rad")
-NONNEG_STIFFNESS = types.number_in(0.0, None, "N m/rad", low_open=False)
-G_VALUE = types.number_in(0.0, None, "dimensionless", low_open=False)
-JOINT_LIMIT = types.number_in(0.0, 179.0, "deg")
-ELEMENTS = types.integer_in(1, 10000)
-LINKS = types.integer_in(2, 12)
-WAVE_NUMBER = types.number_in(-100.0, 100.0, "dimensionless", low_open=False)
-MASS = types.number_in(0.0, 1e6, "kg")
-CYCLES = types.integer_in(1, 1000)
-DISCARD = types.integer_in(0, 999)
-STEPS = types.integer_in(16, 100000)
-PREDICTION_GRID = types.integer_in(9, 401)
+
+def value_type(p: Param):
+    """The argparse value type of a declared option: its range, unit and messages
+    (:func:`swimkit.cli.types.number_in`, :func:`~swimkit.cli.types.integer_in`)."""
+    if p.kind == "integer":
+        return types.integer_in(p.low, p.high)
+    return types.number_in(p.low, p.high, p.unit, p.low_open, p.high_open)
+
+
+def _type(name: str):
+    return value_type(specs.option(name))
+
+
+AMPLITUDE = _type("amplitude")
+PERIOD = _type("period")
+LINK_LENGTH = _type("link_length")
+POSITIVE_RATIO = _type("drag_ratio")
+DRAG = _type("drag_coefficient")
+STIFFNESS = _type("stiffness")
+NONNEG_STIFFNESS = _type("k_skin")
+G_VALUE = _type("G")
+JOINT_LIMIT = _type("joint_limit")
+ELEMENTS = _type("elements")
+LINKS = _type("links")
+WAVE_NUMBER = _type("wave_number")
+MASS = _type("mass")
+CYCLES = _type("cycles")
+DISCARD = _type("discard")
+STEPS = _type("steps_per_cycle")
+PREDICTION_GRID = _type("prediction_grid")
 
 
 def _r(value_type) -> str:
     return types.range_text(value_type)
 
 
+def add_declared(g, name: str, value_type=None, help_suffix: str = "", **kwargs) -> None:
+    """Add the declared option ``name`` (a destination, e.g. ``"G"``) to the group ``g``: its flag,
+    value type (``value_type``, default :func:`value_type` of the declaration; a choice: its
+    choices), metavar and help from :mod:`swimkit.runs.specs`, parsed with the default None."""
+    p = specs.option(name)
+    if p.kind == "choice" and value_type is None:
+        kwargs.setdefault("choices", p.choices)
+    elif p.kind != "bool":
+        kwargs.setdefault("type", _type(name) if value_type is None else value_type)
+    if p.metavar is not None:
+        kwargs.setdefault("metavar", p.metavar)
+    kwargs.setdefault("default", None)
+    g.add_argument(p.flag, help=p.help_text() + help_suffix, **kwargs)
+
+
 def add_medium_body(p: argparse.ArgumentParser) -> None:
     """The medium and the body (every command that computes)."""
     g = p.add_argument_group("medium and body")
-    g.add_argument("--medium", choices=("viscous", "granular"), default=None,
-                   help="RFT medium: granular (the paper's 6 mm plastic spheres preset) or viscous "
-                        "(slender-body drag) (default: granular)")
-    g.add_argument("--drag-ratio", type=POSITIVE_RATIO, default=None, metavar="R",
-                   help=f"viscous only: c_perp / c_par, dimensionless, {_r(POSITIVE_RATIO)} (default 2, the "
-                        "slender-body limit; 1 = isotropic, no net motion)")
-    g.add_argument("--drag-coefficient", type=DRAG, default=None, metavar="C",
-                   help=f"viscous only: tangential drag coefficient c_par, {_r(DRAG)} (default 1; kinematics do "
-                        "not depend on it)")
-    g.add_argument("--head", action=argparse.BooleanOptionalAction, default=True,
-                   help="T-shaped head element of length = diameter (0.075 m) on link 1 (default: on, the "
-                        "paper's robot)")
-    g.add_argument("--frame", choices=("average", "middle", "optimal"), default=None,
-                   help="body frame: 'average' (the paper's weighted average of link positions and angles), "
-                        "'middle' (middle link) or 'optimal' (minimum-perturbation coordinates on the shape grid, "
-                        "an offset from the average frame; docs/geometric_mechanics.md) (default: average)")
-    g.add_argument("--links", type=LINKS, default=None, metavar="N",
-                   help=f"number of links, a count {_r(LINKS)} (default {DEFAULTS['links']}, the paper's robot: 2 "
-                        "joints); other than 3 only in simulate, sweep and obstacles (with --gait serpenoid; obstacles "
-                        "also with --command), optimize, and field (with --plane)")
-    g.add_argument("--link-length", type=LINK_LENGTH, default=None, metavar="M",
-                   help=f"length of each link, {_r(LINK_LENGTH)} (default 0.10; body length BL = --links x this)")
-    g.add_argument("--elements", type=ELEMENTS, default=None, metavar="N",
-                   help=f"RFT elements per link, a count {_r(ELEMENTS)} (default 12)")
+    add_declared(g, "medium")
+    add_declared(g, "drag_ratio")
+    add_declared(g, "drag_coefficient")
+    add_declared(g, "head", action=argparse.BooleanOptionalAction, default=True)
+    add_declared(g, "frame")
+    add_declared(g, "links")
+    add_declared(g, "link_length")
+    add_declared(g, "elements")
 
 
 def add_compliance(p: argparse.ArgumentParser, choices=("rigid", "spring", "cable"), default: str = "rigid",
@@ -103,7 +114,8 @@ def add_compliance(p: argparse.ArgumentParser, choices=("rigid", "spring", "cabl
                    help=f"joint model: rigid (the shape is the command), spring (linear series spring, "
                         f"--stiffness) or cable (the paper's cable scheme, --G) (default: {default})")
     if swept:
-        stiffness_range = types.value_range(0.0, True, "N m/rad", "stiffness range")
+        stiff = specs.option("stiffness")
+        stiffness_range = types.value_range(stiff.low, stiff.low_open, stiff.unit, "stiffness range")
         g.add_argument("--G", type=types.parse_G_range, default=None, metavar="START:STOP:STEP", dest="G",
                        help=f"cable only: generalized compliance values, dimensionless, "
                             f"{_r(types.parse_G_range)} (START to STOP inclusive in steps of STEP), or one value "
@@ -112,22 +124,12 @@ def add_compliance(p: argparse.ArgumentParser, choices=("rigid", "spring", "cabl
                        help=f"spring only: series spring stiffness values, {_r(stiffness_range)} (START to STOP "
                             "inclusive in steps of STEP), or one value")
     else:
-        g.add_argument("--G", type=G_VALUE, default=None, metavar="G",
-                       help=f"cable only: generalized compliance, dimensionless, {_r(G_VALUE)} (default "
-                            f"{DEFAULTS['G']:g}; 0 rigid, 0.5 directionally, 1 bidirectionally compliant)")
-        g.add_argument("--stiffness", type=STIFFNESS, default=None, metavar="NM_PER_RAD",
-                       help=f"spring only: series spring stiffness, {_r(STIFFNESS)} (default 2 tau_ref, the "
-                            "medium's torque scale: (C_S + C_F) L^2 for granular media, c_perp v L^2 for "
-                            "viscous media at the command's peak speed v)")
-    g.add_argument("--k-skin", type=NONNEG_STIFFNESS, default=None, metavar="NM_PER_RAD",
-                   help=f"cable only: skin stiffness, {_r(NONNEG_STIFFNESS)} (default 0.4 tau_ref)")
-    g.add_argument("--k-cable", type=STIFFNESS, default=None, metavar="NM_PER_RAD",
-                   help=f"cable only: stiffness of a taut cable, {_r(STIFFNESS)} (default 50 tau_ref)")
-    g.add_argument("--slack-ratio", type=types.slack_ratio, default=None, metavar="C",
-                   help=f"cable only: slack ratio l0/r, dimensionless, > 1 (default {DEFAULTS['slack_ratio']:g})")
-    g.add_argument("--joint-limit", type=JOINT_LIMIT, default=None, metavar="DEG",
-                   help=f"the robot's joint range +-DEG, {_r(JOINT_LIMIT)} (default {DEFAULTS['joint_limit']:g}, "
-                        "the paper's): the cable scheme's hard stops, and in optimize the box of the optimum")
+        add_declared(g, "G")
+        add_declared(g, "stiffness")
+    add_declared(g, "k_skin")
+    add_declared(g, "k_cable")
+    add_declared(g, "slack_ratio", value_type=types.slack_ratio)
+    add_declared(g, "joint_limit")
     g.add_argument("--no-joint-limit", action="store_true", default=None,
                    help="cable only: no joint stops in the model of the robot (in optimize the optimum "
                         "stays inside --joint-limit)")
@@ -156,49 +158,26 @@ def add_gait(p: argparse.ArgumentParser, amplitude_help: str = "", files: bool =
     ``--wave-number``) and, with ``files``, a CSV gait file; the help is the same in every command,
     the value check differs."""
     g = p.add_argument_group("gait")
-    g.add_argument("--gait", type=gait_choice(tuple(families), files), default=None,
-                   metavar="circle|serpenoid|FILE.csv",
-                   help="commanded gait; circle: psi1 = A cos(2 pi t/T), psi2 = A sin(2 pi t/T) (3 links); "
-                        "serpenoid (simulate, sweep, obstacles): psi_i = A sin(2 pi t/T - 2 pi K (i-1)/N_j), joint 1 "
-                        "nearest the "
-                        "head, a wave from head to tail for K > 0 (any --links); FILE.csv (simulate with rigid "
-                        "joints): a closed loop sampled evenly in time, columns t_s, alpha1_deg, alpha2_deg (swimkit "
-                        "explore exports it) (default: circle)")
+    add_declared(g, "gait", value_type=gait_choice(tuple(families), files))
     if "serpenoid" in families:
         add_wave_number(g)
-    g.add_argument("--amplitude", type=AMPLITUDE, default=None, metavar="DEG",
-                   help=f"circle (or serpenoid) amplitude A, {_r(AMPLITUDE)} (default {DEFAULTS['amplitude']:g}, "
-                        "the paper's)"
-                        + amplitude_help)
-    g.add_argument("--period", type=PERIOD, default=None, metavar="S",
-                   help=f"gait period T, {_r(PERIOD)} (default {DEFAULTS['period']:g}, the paper's 0.1 Hz)")
+    add_declared(g, "amplitude", help_suffix=amplitude_help)
+    add_declared(g, "period")
 
 
 def add_wave_number(g) -> None:
     """``--wave-number`` of the serpenoid family (simulate's gait, field's serpenoid plane)."""
-    g.add_argument("--wave-number", type=WAVE_NUMBER, default=None, metavar="K",
-                   help=f"serpenoid only (simulate, sweep, obstacles: --gait serpenoid; field: --plane serpenoid): "
-                        f"wave number K "
-                        f"(wavelengths over the N_j joints), {_r(WAVE_NUMBER)}, not a multiple of N_j/2 in field "
-                        f"(default {DEFAULTS['wave_number']:g}: with 3 links the circle, up to phase)")
+    add_declared(g, "wave_number")
 
 
 def add_run(p: argparse.ArgumentParser, cycles_help: str = "") -> None:
     """The time integration of compliant runs."""
     g = p.add_argument_group("run")
-    g.add_argument("--cycles", type=CYCLES, default=None, metavar="N",
-                   help=f"cycles simulated, a count {_r(CYCLES)} (default {DEFAULTS['cycles']}, the paper's)"
-                        + cycles_help)
-    g.add_argument("--discard", type=DISCARD, default=None, metavar="N",
-                   help=f"initial cycles dropped as transient, a count {_r(DISCARD)} and < --cycles (default "
-                        f"{DEFAULTS['discard']})")
-    g.add_argument("--steps-per-cycle", type=STEPS, default=None, metavar="N",
-                   help=f"implicit time steps per cycle, a count {_r(STEPS)} (default {DEFAULTS['steps_per_cycle']})")
-    g.add_argument("--mass", type=MASS, default=None, metavar="KG",
-                   help=f"robot mass for the cost of transport, {_r(MASS)} (default: none, no cost of transport)")
-    g.add_argument("--prediction-grid", type=PREDICTION_GRID, default=None, metavar="N",
-                   help=f"points per axis of the connection field behind the first-order predictions of "
-                        f"compliant runs, a count {_r(PREDICTION_GRID)} (default {DEFAULTS['prediction_grid']})")
+    add_declared(g, "cycles", help_suffix=cycles_help)
+    add_declared(g, "discard")
+    add_declared(g, "steps_per_cycle")
+    add_declared(g, "mass")
+    add_declared(g, "prediction_grid")
 
 
 def add_output(p: argparse.ArgumentParser, out: str | None = "DIR", out_required: bool = False,

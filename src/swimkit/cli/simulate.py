@@ -111,13 +111,15 @@ def write_trial_out(args, trajectory, target, outputs: Outputs) -> dict:
             "dropouts": drops, "seed": seed, "vertical_axis": FORMAT_VERTICAL[fmt]}
 
 
-def compliant_config(args, compliance: str, G_values: tuple = (), stiffness=None):
-    """The :class:`~swimkit.experiments.compliance.CompliantRunConfig` of the shared options."""
+def compliant_config(args, compliance: str, G_values: tuple | None = None, stiffness=None):
+    """The :class:`~swimkit.experiments.compliance.CompliantRunConfig` of the shared options
+    (``G_values`` None: ``--G``, or its declared default)."""
     from ..experiments.compliance import CompliantRunConfig
 
     cycles, discard = opt.cycles_and_discard(args)
+    G_values = (opt.value(args, "G"),) if G_values is None else tuple(G_values)
     return CompliantRunConfig(
-        swimmer=opt.swimmer(args), compliance=compliance, G_values=tuple(G_values) or (opt.DEFAULTS["G"],),
+        swimmer=opt.swimmer(args), compliance=compliance, G_values=G_values,
         stiffness=stiffness, k_skin=args.k_skin, k_cable=args.k_cable,
         slack_ratio=opt.value(args, "slack_ratio"), amplitude_deg=opt.value(args, "amplitude"),
         period=opt.value(args, "period"), cycles=cycles, discard=discard,
@@ -189,7 +191,7 @@ def compute(args, progress):
     else:
         from ..experiments import compliance
 
-        config = compliant_config(args, kind, (opt.value(args, "G"),), stiffness=args.stiffness)
+        config = compliant_config(args, kind, stiffness=args.stiffness)
         result = run_compliant(args, config, progress, f"{kind} joints")
         record, summary = compliance.single_record(result), compliance.format_summary(result)
     if preset is not None:

@@ -12,6 +12,8 @@ import argparse
 import math
 from typing import Callable
 
+from ..runs.params import interval_text  # the range as the help and the errors state it
+
 #: Most values one swept axis may have (a batched computation of this many rows).
 MAX_SWEEP_VALUES = 1000
 
@@ -42,18 +44,6 @@ def number_in(low: float | None, high: float | None, unit: str = "", low_open: b
     parse.__name__ = "number"
     parse.range_text = text_range  # type: ignore[attr-defined]
     return parse
-
-
-def interval_text(low, high, unit: str = "", low_open: bool = True, high_open: bool = False) -> str:
-    """``'in (0, 90] deg'``, ``'> 0 s'``, ``'>= 0'``: the range as the help and the errors state it."""
-    u = f" {unit}" if unit else ""
-    if low is not None and high is not None:
-        return f"in {'(' if low_open else '['}{low:g}, {high:g}{')' if high_open else ']'}{u}"
-    if low is not None:
-        return f"{'>' if low_open else '>='} {low:g}{u}"
-    if high is not None:
-        return f"{'<' if high_open else '<='} {high:g}{u}"
-    return "any finite number" + u
 
 
 def integer_in(low: int, high: int | None = None) -> Callable[[str], int]:
