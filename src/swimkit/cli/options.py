@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import argparse
 from dataclasses import dataclass
+from types import MappingProxyType
 
 from ..errors import InputError
 from ..runs import specs
@@ -31,8 +32,8 @@ from . import types
 #: The defaults a user meets, one per option, the same in every command (the paper's robot and
 #: gait: granular medium, T head, 3 x 0.10 m links, circle A = 60 deg, T = 10 s, 7 cycles with
 #: 2 discarded, cable stops at 75 deg): the declared defaults of the specs
-#: (:func:`swimkit.runs.specs.cli_defaults`), keyed by option destination.
-DEFAULTS = specs.cli_defaults()
+#: (:func:`swimkit.runs.specs.cli_defaults`), keyed by option destination; read-only.
+DEFAULTS = MappingProxyType(specs.cli_defaults())
 
 #: Gait families of ``--gait`` (:func:`add_gait`'s ``families``): the circle (3 links) and the
 #: serpenoid travelling wave (any number of links).
