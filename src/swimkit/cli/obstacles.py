@@ -32,7 +32,7 @@ WINDOW = integer_in(1, 10000)
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     opt.add_medium_body(p)
-    opt.add_compliance(p, choices=("cable",), default=DEFAULT_COMPLIANCE)
+    opt.add_compliance(p, choices=("cable",), default=DEFAULT_COMPLIANCE, robot=True)
     opt.add_gait(p, families=opt.GAIT_FAMILIES)
     g = p.add_argument_group("command file")
     g.add_argument("--command", default=None, metavar="FILE.csv", dest="command_file",
@@ -65,7 +65,6 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help=f"contact stiffness k, {range_text(CONTACT_K)} (default 1e4)")
     g.add_argument("--friction", type=FRICTION, default=0.3, metavar="MU",
                    help=f"Coulomb friction coefficient, {range_text(FRICTION)} (default 0.3)")
-    opt.add_robot(p)
     opt.add_output(p, out_help="write trajectory.nc, pillars.csv and obstacles.png here (path; created if missing)")
     p.add_argument("--animate", default=None, metavar="FILE.gif", help="write a GIF of the (first) run (path)")
     from .simulate import add_trial_out_options

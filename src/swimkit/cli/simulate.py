@@ -50,7 +50,7 @@ def add_trial_out_options(p: argparse.ArgumentParser, with_seed: bool = True) ->
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     opt.add_medium_body(p)
-    opt.add_compliance(p, default=DEFAULT_COMPLIANCE)
+    opt.add_compliance(p, default=DEFAULT_COMPLIANCE, robot=True)
     opt.add_gait(p, files=True, families=opt.GAIT_FAMILIES)
     opt.add_run(p)
     g = p.add_argument_group("rigid joints")
@@ -111,19 +111,22 @@ def write_trial_out(args, trajectory, target, outputs: Outputs) -> dict:
             "dropouts": drops, "seed": seed, "vertical_axis": FORMAT_VERTICAL[fmt]}
 
 
-def compliant_config(args, compliance: str, G_values: tuple = (), stiffness=None):
-    """The :class:`~swimkit.experiments.compliance.CompliantRunConfig` of the shared options."""
+def compliant_config(args, compliance: str, G_values: tuple | None = None, stiffness=None):
+    """The :class:`~swimkit.experiments.compliance.CompliantRunConfig` of the shared options
+    (``G_values`` None: ``--G``, or its declared default)."""
     from ..experiments.compliance import CompliantRunConfig
 
     cycles, discard = opt.cycles_and_discard(args)
+    G_values = (opt.value(args, "G"),) if G_values is None else tuple(G_values)
     return CompliantRunConfig(
-        swimmer=opt.swimmer(args), compliance=compliance, G_values=tuple(G_values) or (opt.DEFAULTS["G"],),
+        swimmer=opt.swimmer(args), compliance=compliance, G_values=G_values,
         stiffness=stiffness, k_skin=args.k_skin, k_cable=args.k_cable,
         slack_ratio=opt.value(args, "slack_ratio"), amplitude_deg=opt.value(args, "amplitude"),
         period=opt.value(args, "period"), cycles=cycles, discard=discard,
         steps_per_cycle=opt.value(args, "steps_per_cycle"), grid_points=opt.value(args, "prediction_grid"),
         joint_limit_deg=opt.joint_limit_deg(args), mass_kg=args.mass, gait=opt.value(args, "gait"),
-        wave_number=opt.value(args, "wave_number"))
+        wave_number=opt.value(args, "wave_number"), robot="paper" if getattr(args, "robot", None) is None
+        else args.robot)
 
 
 #: Rough cost of one compliant time step per RFT element of one batch row on the reference machine,
@@ -189,7 +192,7 @@ def compute(args, progress):
     else:
         from ..experiments import compliance
 
-        config = compliant_config(args, kind, (opt.value(args, "G"),), stiffness=args.stiffness)
+        config = compliant_config(args, kind, stiffness=args.stiffness)
         result = run_compliant(args, config, progress, f"{kind} joints")
         record, summary = compliance.single_record(result), compliance.format_summary(result)
     if preset is not None:

@@ -23,7 +23,7 @@ FILES = ("sweep.csv", "sweep.nc", "sweep.png")
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     opt.add_medium_body(p)
-    opt.add_compliance(p, choices=("spring", "cable"), default=DEFAULT_COMPLIANCE, swept=True)
+    opt.add_compliance(p, choices=("spring", "cable"), default=DEFAULT_COMPLIANCE, swept=True, robot=True)
     opt.add_gait(p, families=opt.GAIT_FAMILIES)
     opt.add_run(p)
     opt.add_output(p, out_required=True)

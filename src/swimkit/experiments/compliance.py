@@ -31,13 +31,15 @@ from ..errors import InputError
 from ..gaits import SampledGait
 from ..gaits.base import Gait
 from ..io.objects import from_json, register, to_json
-from ..joints import CableJoints, JointModel, LinearSpring, RigidJoints
-from ..joints.base import torque_scale
+from ..joints import CableJoints, JointModel, LinearSpring
 from ..joints.cable import DEFAULT_SLACK_RATIO
+from ..joints.paper_robot import JOINT_LIMIT_DEG
 from ..mechanics.displacement import area_integral
 from ..mechanics.fields import ConnectionField, ShapeGrid, compute_field
 from ..mechanics.frames import conjugate, offset_and_gradient_at, offset_at, transform_velocity
 from ..provenance import provenance
+from ..joints.servo import resolve_robot
+from ..runs.specs import CablesSpec, JointsSpec, RigidSpec, SpringsSpec
 from ..validation import check_int, check_nonnegative, check_positive
 from . import predictions
 from .swimmer import SwimmerConfig
@@ -86,6 +88,10 @@ class CompliantRunConfig:
     mass_kg : float or None
         Robot mass, kg, for the cost of transport (:mod:`swimkit.analysis.energetics`); None
         reports none.
+    robot : str
+        How the cables are driven (:func:`swimkit.joints.servo.resolve_robot`): ``"paper"``
+        (default: the paper robot's spool servos, docs/actuator.md), ``"ideal"`` (every cable at
+        its commanded length) or a robot TOML file. Cable scheme only.
     gait : {"circle", "serpenoid"}
         Command family: the paper's circle (3 links) or the serpenoid travelling wave
         (:class:`~swimkit.gaits.SerpenoidGait`, any number of links; springs and cables at every
@@ -112,8 +118,9 @@ class CompliantRunConfig:
     discard: int = 2
     steps_per_cycle: int = 200
     grid_points: int = 41
-    joint_limit_deg: float | None = 75.0
+    joint_limit_deg: float | None = JOINT_LIMIT_DEG
     mass_kg: float | None = None
+    robot: str = "paper"
     gait: str = "circle"
     wave_number: float = 0.5
 
@@ -124,10 +131,6 @@ class CompliantRunConfig:
         self.swimmer.require_grid_frame("a compliant run")
         if self.compliance not in COMPLIANCE:
             raise InputError(f"compliance must be one of {COMPLIANCE}, got {self.compliance!r}")
-        if len(self.G_values) == 0:
-            raise InputError("G needs at least one value")
-        for g in self.G_values:
-            check_nonnegative("G", g)
         check_positive("amplitude", self.amplitude_deg, "deg")
         if self.amplitude_deg > 90:
             raise InputError(f"amplitude must be in (0, 90] deg, got {self.amplitude_deg!r}")
@@ -151,6 +154,8 @@ class CompliantRunConfig:
             check_nonnegative("k_skin", self.k_skin, "N m/rad")
         if self.k_cable is not None:
             check_positive("k_cable", self.k_cable, "N m/rad")
+        if self.compliance == "cable":
+            self.joints_spec()  # checks G, once (:class:`~swimkit.runs.specs.CablesSpec`)
 
     def command(self) -> Gait:
         """The commanded gait psi(t): the circle, or the serpenoid wave over the body's joints."""
@@ -158,22 +163,20 @@ class CompliantRunConfig:
 
         return build_gait(self.gait, self.amplitude_deg, self.period, self.wave_number, self.swimmer.n_joints)
 
+    def joints_spec(self) -> JointsSpec:
+        """The joint spec of the run (:data:`~swimkit.runs.specs.JointsSpec`): cables batched over
+        ``G_values``, springs over a tuple of stiffnesses."""
+        if self.compliance == "rigid":
+            return RigidSpec()
+        if self.compliance == "spring":
+            return SpringsSpec(stiffness=self.stiffness)
+        return CablesSpec(G=tuple(self.G_values), k_skin=self.k_skin, k_cable=self.k_cable,
+                          slack_ratio=self.slack_ratio, joint_limit_deg=self.joint_limit_deg,
+                          actuator=resolve_robot(self.robot))
+
     def joints(self, body_link_length: float, medium) -> JointModel:
         """The joint model, batched over ``G_values`` for the cable scheme."""
-        cmd = self.command()
-        if self.compliance == "rigid":
-            return RigidJoints()
-        if self.compliance == "spring":
-            speed = float(np.max(np.abs(cmd.sample(256)[2]))) * body_link_length
-            nj = cmd.n_joints
-            if isinstance(self.stiffness, tuple):
-                return LinearSpring(K=np.asarray(self.stiffness)[:, None, None] * np.eye(nj), n_joints=nj)
-            K = 2.0 * torque_scale(medium, body_link_length, speed) if self.stiffness is None else self.stiffness
-            return LinearSpring(K=K, n_joints=nj)
-        limit = None if self.joint_limit_deg is None else math.radians(self.joint_limit_deg)
-        return CableJoints.for_command(cmd, np.asarray(self.G_values, float), medium, body_link_length,
-                                       k_skin=self.k_skin, k_cable=self.k_cable, slack_ratio=self.slack_ratio,
-                                       joint_limit=limit)
+        return self.joints_spec().build(self.command(), medium, body_link_length)
 
 
 register(CompliantRunConfig)  # stored as a JSON record in result files
@@ -313,6 +316,7 @@ class CompliantRunResult:
         if isinstance(joints, LinearSpring):
             K = np.broadcast_to(np.asarray(joints.K, float), (self.G.size,) + np.shape(joints.K)[-2:])
         en = self.energetics()
+        act = self.trajectory.actuation(self.config.discard) if isinstance(joints, CableJoints) else None
         out = []
         for i in range(self.G.size):
             out.append({
@@ -329,8 +333,20 @@ class CompliantRunResult:
                 "emergent_amplitude_deg": [float(a) for a in amp[i]],
                 "periodicity_error_deg": float(per[i]),
                 **{k: v for k, v in en.row(i).items() if k in ENERGY_KEYS or (k == "cost_of_transport" and v is not None)},
+                **_actuation_row(act, i),
             })
         return out
+
+
+#: The actuators' keys of every row (docs/actuator.md): NaN (None in JSON) where they do not apply.
+ACTUATION_KEYS = ("joint_torque_limit_n_m", "stall_fraction", "backdriven_fraction", "peak_cable_tension_n")
+
+
+def _actuation_row(act, i: int) -> dict:
+    if act is None:
+        return {k: math.nan for k in ACTUATION_KEYS}
+    d = act.summary(i)
+    return {k: math.nan if d[k] is None else float(d[k]) for k in ACTUATION_KEYS}
 
 
 #: The numeric energetics keys of every row (J; towing efficiency dimensionless), README section Energetics.
@@ -449,6 +465,11 @@ TABLE_VARIABLES = {
     "peak_elastic_energy_j": ("J", "largest elastic energy stored in the joints over the kept cycles"),
     "towing_efficiency": ("1", "work to tow the straight body the same distance / work per cycle"),
     "cost_of_transport": ("1", "positive actuator work / (m g distance)"),
+    "joint_torque_limit_n_m": ("N m", "torque a cable at its servo's stall tension exerts on its joint (NaN: "
+                               "ideal spools, no limit)"),
+    "stall_fraction": ("1", "share of the kept time with at least one spool stalled (NaN: ideal spools)"),
+    "backdriven_fraction": ("1", "share of the kept time with at least one spool back-driven (NaN: ideal spools)"),
+    "peak_cable_tension_n": ("N", "largest cable tension over the kept cycles"),
 }
 
 
@@ -609,6 +630,8 @@ def single_record(result: CompliantRunResult, row: int = 0) -> dict:
         "rotation_per_cycle_rad": r["rotation_per_cycle_rad"],
         "periodicity_error_deg": _finite_or_none(r["periodicity_error_deg"]),
         **{k: r[k] for k in ENERGY_KEYS},
+        **{k: _finite_or_none(r[k]) for k in ACTUATION_KEYS},
+        "robot": cfg.robot if cfg.compliance == "cable" else None,
         "cost_of_transport": r.get("cost_of_transport"),
         "mass_kg": cfg.mass_kg,
         "energetics_pacing": pacing_note(result.trajectory.medium),

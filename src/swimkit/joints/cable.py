@@ -36,6 +36,7 @@ from ..gaits.base import Gait
 from ..media.base import Medium
 from ..validation import check_nonnegative, check_positive
 from ..kernels.bundles import JOINT_CABLE, JointSpec, kernel_array, no_servo
+from .paper_robot import NOMINAL_LENGTH, PULLEY_RADIUS, SPOOL_DIAMETER
 from .servo import SpoolServo
 from .base import JointEnergy, JointModel, compiled_energy, compiled_torque, torque_scale
 
@@ -47,12 +48,11 @@ DEFAULT_K_CABLE_REL = 50.0
 DEFAULT_SLACK_RATIO = 1.7
 #: Joint stops are this many times stiffer than a taut cable (a hard stop, not a cable).
 STOP_STIFFNESS_REL = 20.0
-#: Robot geometry for cable and spool commands (the paper: 9.5 mm spool inner diameter).
-DEFAULT_SPOOL_DIAMETER = 0.0095
-#: Moment arm of the cables about the joint (m) and their nominal length at alpha = 0 (m); chosen
-#: for a 7.5 cm diameter body (they only scale the cable-length output, not the dynamics).
-DEFAULT_PULLEY_RADIUS = 0.02
-DEFAULT_NOMINAL_LENGTH = 0.05
+#: The robot's cable geometry (:mod:`swimkit.joints.paper_robot`): spool diameter, moment arm of the
+#: cables about the joint (the servos' transmission) and their nominal length at alpha = 0, m.
+DEFAULT_SPOOL_DIAMETER = SPOOL_DIAMETER
+DEFAULT_PULLEY_RADIUS = PULLEY_RADIUS
+DEFAULT_NOMINAL_LENGTH = NOMINAL_LENGTH
 
 
 def _column(x: np.ndarray | float) -> np.ndarray:

@@ -33,14 +33,9 @@ from ..errors import InputError
 from ..kernels.bundles import (SERVO_BAND, SERVO_C_BD, SERVO_KP, SERVO_PARAMS, SERVO_TAU_BD, SERVO_TAU_STALL,
                                SERVO_W_MAX)
 from ..validation import check_positive
+from .paper_robot import (JOINT_LIMIT_DEG, PULLEY_RADIUS, SPOOL_DIAMETER, XL430_GEAR_RATIO, XL430_SOURCE,
+                          XL430_TABLE, XL430_VOLTAGE)
 
-#: The 2XL430-W250 datasheet (ROBOTIS e-manual, "2XL430-W250-T", specifications table): supply
-#: voltage V -> (stall torque N m, stall current A, no-load speed rev/min), at the output shaft.
-XL430_TABLE = {9.0: (1.0, 1.0, 47.0), 11.1: (1.4, 1.3, 57.0), 12.0: (1.5, 1.4, 61.0)}
-XL430_GEAR_RATIO = 257.4
-XL430_SOURCE = "ROBOTIS e-manual, 2XL430-W250-T specifications (stall torque, stall current, no-load speed)"
-#: The recommended supply voltage of the XL430 (V).
-XL430_VOLTAGE = 11.1
 #: Back-drive efficiency of the gear train: a choice (docs/actuator.md): multi-stage spur gearheads
 #: of high ratio back-drive poorly; 0.5 puts the back-drive tension at twice the stall tension.
 DEFAULT_BACKDRIVE_EFFICIENCY = 0.5
@@ -169,10 +164,10 @@ class SpoolServo:
                 "backdrive_margin": self.backdrive_margin, "band": self.band, "source": self.source}
 
 
-#: The paper's robot: the cable geometry and stops (paper: "robophysical model"; docs/actuator.md).
-PAPER_SPOOL_DIAMETER = 0.0095   # m, the paper: pulleys of 9.5 mm inner diameter
-PAPER_MOMENT_ARM = 0.02         # m, a choice for the 7.5 cm body (the paper gives none)
-PAPER_JOINT_LIMIT_DEG = 75.0    # deg, the robot's joint range (the paper)
+#: The paper's robot: the cable geometry and stops (:mod:`swimkit.joints.paper_robot`).
+PAPER_SPOOL_DIAMETER = SPOOL_DIAMETER
+PAPER_MOMENT_ARM = PULLEY_RADIUS
+PAPER_JOINT_LIMIT_DEG = JOINT_LIMIT_DEG
 PAPER_SOURCES = {
     "servo": XL430_SOURCE + "; 11.1 V, the recommended voltage",
     "spool_diameter": "the paper, robophysical model: pulleys of 9.5 mm inner diameter",
