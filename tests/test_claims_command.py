@@ -75,7 +75,7 @@ def test_slow_claims_only_at_the_defaults():
     from dataclasses import replace
 
     req = rc.ClaimsRequest(cable=replace(mapped.CableParameters(), k_skin_rel=0.2), **FAST)
-    with pytest.raises(InputError, match="--quick"):
+    with pytest.raises(InputError, match="set quick"):
         rc.run(req)
 
 

@@ -51,16 +51,16 @@ def test_snapshot_runs_swim_the_synthesised_gait():
     for G, run, touch in zip(res.config.snapshot_G, res.runs, res.touching):
         i = c.G.index(G)
         where = dict(offsets=(res.config.offset,), phases_deg=(res.config.phase_deg,))
-        base = c.config(res.config.obstacle, G)
-        unlimited = ob.run(replace(base, robot="ideal"), **where)
+        ideal = replace(res.config.obstacle, robot="ideal")
+        unlimited = ob.run(c.config(ideal, G), **where)  # ideal spools: the command's own period
         free_dx = unlimited.runs[0].free_displacement_per_cycle_bl
         assert abs(free_dx - c.displacement_bl[i]) < 0.01, (G, free_dx, c.displacement_bl[i])
         assert not unlimited.runs[0].saturated
-        yielding = ob.run(replace(base, robot="ideal", torque_limit=1.4), **where)
+        yielding = ob.run(c.config(replace(ideal, torque_limit=1.4), G), **where)
         assert yielding.runs[0].saturated  # the 1.4 N m actuators at their limit
-        robot = ob.run(ob.executable(base), **where)
-        assert abs(robot.runs[0].free_displacement_per_cycle_bl - c.displacement_bl[i]) < 0.01
-        assert robot.free.actuation(discard=1).stall_fraction().max() == 0.0
+        # the figure's own runs: the paper's robot, slowed to a period its spools follow
+        assert abs(run.runs[0].free_displacement_per_cycle_bl - c.displacement_bl[i]) < 0.01
+        assert run.free.actuation(discard=1).stall_fraction().max() == 0.0
         assert touch.shape == run.trajectory.t.shape
         assert touch.any() == (run.runs[0].contact_fraction > 0)
     assert "| 0 |" in spec.summary(res) and "| 1 |" in spec.summary(res)

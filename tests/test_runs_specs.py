@@ -133,11 +133,15 @@ def test_springs_and_rigid_build_the_former_models():
 def test_compliant_config_builds_through_the_spec():
     from swimkit.experiments.compliance import CompliantRunConfig
 
+    from swimkit.joints.servo import Robot
+
     config = CompliantRunConfig(G_values=(0.0, 0.5), steps_per_cycle=32)
-    assert config.joints_spec() == specs.CablesSpec(G=(0.0, 0.5))
+    paper = Robot.preset("paper")
+    assert config.joints_spec() == specs.CablesSpec(G=(0.0, 0.5), actuator=paper)
     body, medium = config.swimmer.build()
     _same_joints(config.joints(body.link_length, medium),
-                 specs.CablesSpec(G=(0.0, 0.5)).build(config.command(), medium, body.link_length))
+                 specs.CablesSpec(G=(0.0, 0.5), actuator=paper).build(config.command(), medium, body.link_length))
+    assert config.joints(body.link_length, medium).servo == paper.servo
 
 
 @pytest.mark.parametrize("G", [-0.5, math.nan, (0.5, -1.0)])

@@ -36,6 +36,7 @@ from ..gaits.base import Gait
 from ..geometry.body import Body
 from ..joints.cable import DEFAULT_SLACK_RATIO, CableJoints
 from ..joints.paper_robot import JOINT_LIMIT_RAD
+from ..joints.servo import resolve_robot
 from ..joints.springs import LinearSpring
 from ..media.granular import GranularMedium
 from ..provenance import provenance
@@ -64,6 +65,10 @@ class CalibrationModel:
         Cable scheme (``joint_limit`` rad, or None).
     stiffness : float
         Linear spring, N m/rad.
+    robot : str
+        How the cables are driven (:func:`swimkit.joints.servo.resolve_robot`; default the paper's
+        spool servos): a model with other actuators than the robot's biases the fitted parameters
+        (an ideal-spool model fits slack 1.84 to trials of the servo-driven robot at slack 1.7).
     cycles, discard, steps_per_cycle : int
     """
 
@@ -76,6 +81,7 @@ class CalibrationModel:
     slack_ratio: float = DEFAULT_SLACK_RATIO
     joint_limit: float | None = JOINT_LIMIT_RAD
     stiffness: float = 2.6
+    robot: str = "paper"
     cycles: int = 7
     discard: int = 2
     steps_per_cycle: int = 200
@@ -109,7 +115,8 @@ class CalibrationModel:
         if self.compliance == "spring":
             return LinearSpring(K=self.stiffness)
         return CableJoints(G=np.asarray(G, float), amplitude=self.command.max_abs_angle(), k_skin=self.k_skin,
-                           k_cable=self.k_cable, slack_ratio=self.slack_ratio, joint_limit=self.joint_limit)
+                           k_cable=self.k_cable, slack_ratio=self.slack_ratio, joint_limit=self.joint_limit,
+                           **resolve_robot(self.robot).cable_kwargs())
 
     def simulate(self, G: Sequence[float]):
         """One batched run for the compliances ``G`` (one row each; springs: one row)."""

@@ -196,6 +196,7 @@ class ObstacleConfig:
     cable_reference: Gait | None = None
 
     def __post_init__(self) -> None:
+        object.__setattr__(self, "robot", resolve_robot(self.robot))
         self.joints_spec()  # checks G, once (:class:`~swimkit.runs.specs.CablesSpec`)
         if self.window_cycles is not None:
             check_int("window_cycles", self.window_cycles, 1, 10000)
@@ -206,7 +207,6 @@ class ObstacleConfig:
         if self.cycles is not None:
             check_int("cycles", self.cycles, 1, 10000)
         check_int("steps_per_cycle", self.steps_per_cycle, 16, 100000)
-        object.__setattr__(self, "robot", resolve_robot(self.robot))
         if self.torque_limit is not None:
             check_positive("torque_limit", self.torque_limit, "N m")
             if self.robot.servo is not None:

@@ -58,7 +58,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     g.add_argument("--gamma0", type=GAMMA0, default=None, metavar="DEG",
                    help=f"granular: start value of gamma0, {range_text(GAMMA0)} (default the preset's 20)")
     opt.add_medium_body(p)
-    opt.add_compliance(p, choices=("spring", "cable"), default=DEFAULT_COMPLIANCE)
+    opt.add_compliance(p, choices=("spring", "cable"), default=DEFAULT_COMPLIANCE, robot=True)
     for action in p._actions:  # one G per trial instead of the single value
         if action.dest == "G":
             action.type = G_VALUE_LIST
@@ -92,7 +92,7 @@ def build_model(args):
     joints = config.joints(body.link_length, medium)
     if kind == "cable":
         kw = dict(k_skin=float(joints.k_skin), k_cable=float(joints.k_cable), slack_ratio=float(joints.slack_ratio),
-                  joint_limit=joints.joint_limit)
+                  joint_limit=joints.joint_limit, robot=config.robot)
     else:
         import numpy as np
 

@@ -22,8 +22,8 @@ DESCRIPTION = ("Evaluate the paper's claims (docs/claims.md) at the given cable 
                "obstacles_compliance_helps. --robustness N samples N Latin-hypercube points of a box around the "
                "parameters (skin, cable, slack, C_F/C_S, gamma0 +-10 %, amplitude +-5 deg) and reports each "
                "claim's robust_fraction.")
-REL = number_in(0.0, 1e4, "tau_ref")
-POSITIVE_REL = number_in(0.0, 1e4, "tau_ref")
+REL = number_in(0.0, 1e4, low_open=False)
+POSITIVE_REL = number_in(0.0, 1e4)
 RATIO = number_in(0.0, 10.0)
 ANGLE = number_in(0.0, 90.0, "deg", high_open=True)
 AMPLITUDE = number_in(0.0, 90.0, "deg")
@@ -37,15 +37,16 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     d = CableParameters()
     g = p.add_argument_group("parameters (the paper gives none of them)")
     g.add_argument("--k-skin-rel", type=REL, default=None, metavar="REL",
-                   help=f"skin stiffness in units of the medium's torque scale tau_ref, {range_text(REL)} "
+                   help=f"skin stiffness, dimensionless (units of the medium's torque scale tau_ref), {range_text(REL)} "
                         f"(default {d.k_skin_rel:g})")
     g.add_argument("--k-cable-rel", type=POSITIVE_REL, default=None, metavar="REL",
-                   help=f"taut-cable stiffness in tau_ref, {range_text(POSITIVE_REL)} (default {d.k_cable_rel:g})")
+                   help=f"taut-cable stiffness, dimensionless (units of tau_ref), {range_text(POSITIVE_REL)} "
+                        f"(default {d.k_cable_rel:g})")
     g.add_argument("--slack-ratio", type=slack_ratio, default=None, metavar="C",
-                   help=f"cable slack ratio l0 / r, > 1 (default {d.slack_ratio:g})")
+                   help=f"cable slack ratio l0 / r, dimensionless, > 1 (default {d.slack_ratio:g})")
     g.add_argument("--no-joint-limit", action="store_true", help="no joint stops (default: stops at +-75 deg)")
     g.add_argument("--friction-ratio", type=RATIO, default=None, metavar="R",
-                   help=f"granular C_F / C_S, {range_text(RATIO)} (default {d.friction_ratio:g})")
+                   help=f"granular C_F / C_S, dimensionless, {range_text(RATIO)} (default {d.friction_ratio:g})")
     g.add_argument("--gamma0", type=ANGLE, default=None, metavar="DEG",
                    help=f"granular shape angle gamma0, {range_text(ANGLE)} (default {d.gamma0_deg:g})")
     g.add_argument("--amplitude", type=AMPLITUDE, default=None, metavar="DEG",
@@ -56,7 +57,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="leave out the two slow claims (optimised_all_G, obstacles_compliance_helps)")
     e.add_argument("--robustness", type=COUNT, default=0, metavar="N",
                    help=f"Latin-hypercube points around the parameters, a count {range_text(COUNT)} (default 0)")
-    e.add_argument("--seed", type=SEED, default=0, metavar="S", help="seed of the hypercube (default 0)")
+    e.add_argument("--seed", type=SEED, default=0, metavar="S",
+                   help=f"seed of the hypercube, a count {range_text(SEED)} (default 0)")
     opt.add_output(p, out="FILE.json", out_help="also write the JSON record to this file (path, .json)")
 
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import math
+from dataclasses import replace
 
 from ..errors import InputError
 from . import options as opt
@@ -103,7 +104,9 @@ def compute(args, progress):
         end_to_end=args.end_to_end, polish=not args.no_polish)
     circle = None
     if opt.links(args) == 3:  # the circular command of --amplitude through the same joints (2 joints only)
-        circle = compliant_config(args, kind, (opt.value(args, "G"),), stiffness=args.stiffness)
+        # through the same (ideal-spool) joints as the optimisation (docs/actuator.md)
+        circle = replace(compliant_config(args, kind, (opt.value(args, "G"),), stiffness=args.stiffness),
+                         robot="ideal")
         seconds = estimate_seconds(circle)
         if seconds > ESTIMATE_SECONDS:
             progress.note(f"circular command: about {seconds:.0f} s on 2 cores ({circle.cycles} cycles x "

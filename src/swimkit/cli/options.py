@@ -386,7 +386,7 @@ def _robot_argument(g) -> None:
                    help="cable only: how the cables are driven: paper (default: one 2XL430-W250 servo axis per cable "
                         "at 11.1 V, "
                         "9.5 mm spools, 2 cm moment arm: spools that lag, stall and are back-driven), ideal (every "
-                        "cable at its commanded length), or a robot file (docs/actuator.md)")
+                        "cable at its commanded length), or a robot file (path, .toml; docs/actuator.md)")
 
 
 def robot_value(args):

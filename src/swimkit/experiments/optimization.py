@@ -200,7 +200,8 @@ def run(config: OptimizationStudyConfig, progress=None) -> OptimizationStudyResu
         tick(2 + iterations, total)
     circle = compliance.run(compliance.CompliantRunConfig(
         swimmer=config.swimmer, G_values=tuple(config.G_values), amplitude_deg=config.circle_amplitude_deg,
-        period=config.problem.period, grid_points=21, joint_limit_deg=math.degrees(config.problem.joint_limit)))
+        period=config.problem.period, grid_points=21, joint_limit_deg=math.degrees(config.problem.joint_limit),
+        robot="ideal"))  # the joints the commands are learned through (ideal spools; docs/actuator.md)
     tick(total, total)
     record = provenance(config=config, body=body, medium=medium, frame=body.frame)
     return OptimizationStudyResult(config=config, G=G, optimum=optimum, synthesis=synth, polished=polished,

@@ -30,7 +30,7 @@ import numpy as np
 
 from ..analysis.energetics import CycleEnergetics, gait_energetics
 from ..errors import ConvergenceError, InputError
-from ..joints import JointModel, LinearSpring, RigidJoints
+from ..joints import CableJoints, JointModel, LinearSpring, RigidJoints
 from ..joints.base import torque_scale
 from ..joints.cable import DEFAULT_SLACK_RATIO
 from ..joints.paper_robot import JOINT_LIMIT_DEG
@@ -239,6 +239,7 @@ class OptimizeResult:
             out["end_to_end_joint_limit_tolerance_deg"] = self.end_to_end.tolerance_deg
             out["end_to_end_shape_rms_error_deg"] = float(e.rms_error_deg[0])
         out.update(self.trials.to_dict())
+        out.update(_robot_speed(self))
         out["provenance"] = self.provenance
         # the circular-command baseline (None where it was not run, as for N_j != 2 joints)
         run_circle = self.circle is not None and self.chain is None
@@ -246,6 +247,23 @@ class OptimizeResult:
         out["circular_command_displacement_per_cycle_bl"] = (float(self.circle.displacement_mean[0]) if run_circle
                                                              else None)
         return out
+
+
+def _robot_speed(result: "OptimizeResult") -> dict:
+    """What the paper robot's spools make of the returned command (docs/actuator.md): the command's
+    fastest cable-bound rate over their rate limit, and the period at which they can follow it (5 %
+    to spare; the period of the command where they already can). Cable scheme only."""
+    joints = result.joints
+    if result.config.compliance != "cable" or not isinstance(joints, CableJoints) or result.command is None:
+        return {"robot_spool_rate_fraction": None, "robot_period_s": None}
+    from dataclasses import replace
+
+    from ..joints.servo import Robot
+
+    paper = replace(joints, **Robot.preset("paper").cable_kwargs())
+    frac = float(np.max(paper.spool_rate_fraction(result.command)))
+    period = result.command.period * max(1.0, frac / 0.95)
+    return {"robot_spool_rate_fraction": frac, "robot_period_s": period}
 
 
 def _fourier_dict(g) -> dict:

@@ -120,6 +120,9 @@ def save_obstacle_snapshots(result, path, snapshots: int = 9):
     for ax in axs:
         ax.set_xlim(*xl)
         ax.set_ylim(*yl)
+    # the height that fits equal-aspect panels of these limits, with room for titles and labels
+    aspect = (yl[1] - yl[0]) / max(xl[1] - xl[0], 1e-9)
+    fig.set_size_inches(4.6 * n, max(3.3, 4.0 * aspect + 1.9))
     _suptitle(fig, cfg.swimmer, f"Fig. obstacles: optimised command among rigid pillars (cable scheme, stops "
                                 f"{cfg.obstacle.joint_limit_deg:g} deg, {actuator_text(cfg.obstacle)}); "
                                 f"world frame = start frame")

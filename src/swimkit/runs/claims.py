@@ -259,7 +259,7 @@ def run(request: ClaimsRequest, progress=None) -> ClaimsResult:
     if not request.quick:
         if not _is_default(request):
             raise InputError("the slow claims (optimised_all_G, obstacles_compliance_helps) are evaluated at the "
-                             "default cable scheme and medium only; give --quick to evaluate the mapped claims at "
+                             "default cable scheme and medium only; set quick to evaluate the mapped claims at "
                              "other parameters", "quick")
         claims.append(_optimised_at_defaults(request))
         tick()
