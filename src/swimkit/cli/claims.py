@@ -74,8 +74,10 @@ def request(args):
                             ("gamma0_deg", args.gamma0)) if v is not None}
     if args.no_joint_limit:
         kw["stops"] = False
+    if args.robot is not None:
+        kw["robot"] = args.robot
     return ClaimsRequest(cable=replace(c, **kw), amplitude_deg=60.0 if args.amplitude is None else args.amplitude,
-                         robot=opt.robot_value(args), quick=args.quick, robustness=args.robustness, seed=args.seed)
+                         quick=args.quick, robustness=args.robustness, seed=args.seed)
 
 
 def run(args) -> int:

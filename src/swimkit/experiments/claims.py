@@ -137,6 +137,12 @@ class CableParameters:
         Granular C_F / C_S.
     gamma0_deg : float
         Granular law's shape angle, deg.
+    robot : str
+        How the cables are driven (:func:`swimkit.joints.servo.resolve_robot`): ``"paper"`` (the
+        paper robot's spool servos), ``"ideal"`` or a robot TOML file.
+    position_gain : float or None
+        The servos' position-loop gain, 1/s (None: the robot's own, 22 1/s for the paper's);
+        with ``robot`` the actuator axes of the map.
     """
 
     slack_ratio: float = DEFAULT_SLACK_RATIO
@@ -145,13 +151,24 @@ class CableParameters:
     stops: bool = True
     friction_ratio: float = _PRESET.C_F / _PRESET.C_S
     gamma0_deg: float = math.degrees(_PRESET.gamma0)
+    robot: str = "paper"
+    position_gain: float | None = None
 
-    def joints_spec(self, robot: Robot | None = None) -> CablesSpec:
+    def actuator(self) -> Robot:
+        """The :class:`~swimkit.joints.servo.Robot` of :attr:`robot` and :attr:`position_gain`."""
+        from dataclasses import replace
+
+        r = resolve_robot(self.robot)
+        if self.position_gain is None or r.servo is None:
+            return r
+        return replace(r, servo=replace(r.servo, position_gain=float(self.position_gain)))
+
+    def joints_spec(self) -> CablesSpec:
         """The cable scheme at the six :data:`CLAIM_G` (stiffnesses in units of tau_ref), its
-        cables driven by ``robot`` (None: ideal spools)."""
+        cables driven by :meth:`actuator`."""
         return CablesSpec(G=CLAIM_G, k_skin_rel=self.k_skin_rel, k_cable_rel=self.k_cable_rel,
                           slack_ratio=self.slack_ratio, joint_limit_deg=JOINT_LIMIT_DEG if self.stops else None,
-                          actuator=robot)
+                          actuator=self.actuator())
 
     def medium(self, base: GranularMedium) -> GranularMedium:
         from dataclasses import replace
@@ -163,8 +180,8 @@ class CableParameters:
 class ClaimsMapConfig:
     """A product grid over :class:`CableParameters` fields (``axes``: name -> values; the other
     fields at ``base``), the circle of ``amplitude_deg`` and ``period`` s, ``cycles`` simulated
-    with ``discard`` dropped, ``steps_per_cycle`` steps; the cables driven by ``robot``
-    (:mod:`swimkit.joints.servo`: ``"paper"``, the paper's spool servos, or ``"ideal"``)."""
+    with ``discard`` dropped, ``steps_per_cycle`` steps. The actuator is a parameter of the
+    points (:attr:`CableParameters.robot`, :attr:`CableParameters.position_gain`)."""
 
     axes: dict = field(default_factory=lambda: {
         "slack_ratio": (1.05, 1.1, 1.2, 1.35, 1.5, 1.75, 2.0), "k_skin_rel": (0.01, 0.05, 0.1, 0.2, 0.35, 0.5),
@@ -177,10 +194,8 @@ class ClaimsMapConfig:
     discard: int = 2
     steps_per_cycle: int = 200
     swimmer: SwimmerConfig = field(default_factory=lambda: SwimmerConfig(medium="granular"))
-    robot: str | Robot = "paper"
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "robot", resolve_robot(self.robot))
         names = {f for f in CableParameters.__dataclass_fields__}
         for name, values in self.axes.items():
             if name not in names:
@@ -223,7 +238,7 @@ def measure(params: CableParameters, config: ClaimsMapConfig) -> tuple[np.ndarra
     medium = params.medium(base)
     A = math.radians(config.amplitude_deg)
     cmd = CircleGait(amplitude=A, period=config.period)
-    joints = params.joints_spec(config.robot).build(cmd, medium, body.link_length)
+    joints = params.joints_spec().build(cmd, medium, body.link_length)
     traj = simulate(body, medium, joints, cmd, cycles=config.cycles, steps_per_cycle=config.steps_per_cycle)
     d = traj.displacement_per_cycle(config.discard)[0]
     loop = traj.alpha[:, traj.last_cycle()][:, :-1]

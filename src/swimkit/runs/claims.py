@@ -33,7 +33,7 @@ import numpy as np
 from ..errors import ConvergenceError, InputError
 from ..experiments import claims as mapped
 from ..experiments.swimmer import SwimmerConfig
-from ..joints.servo import ROBOT_PRESETS, Robot, resolve_robot
+from ..joints.servo import ROBOT_PRESETS, resolve_robot
 from ..provenance import provenance
 from ..validation import check_int, check_positive
 
@@ -74,12 +74,11 @@ class ClaimsRequest:
     Parameters
     ----------
     cable : CableParameters
-        Slack ratio, skin and cable stiffness, stops, C_F / C_S and gamma0
-        (:class:`swimkit.experiments.claims.CableParameters`; default: swimkit's defaults).
+        Slack ratio, skin and cable stiffness, stops, C_F / C_S, gamma0 and the actuator (robot and
+        position gain) (:class:`swimkit.experiments.claims.CableParameters`; default: swimkit's
+        defaults, the paper's robot).
     amplitude_deg : float
         The commanded circle's amplitude, deg (0, 90].
-    robot : str or Robot
-        ``"paper"`` (default: the paper's spool servos), ``"ideal"`` or a TOML file.
     quick : bool
         Leave out the two slow claims.
     robustness : int
@@ -92,7 +91,6 @@ class ClaimsRequest:
 
     cable: mapped.CableParameters = mapped.CableParameters()
     amplitude_deg: float = 60.0
-    robot: str | Robot = "paper"
     quick: bool = False
     robustness: int = 0
     seed: int = 0
@@ -104,7 +102,7 @@ class ClaimsRequest:
         check_positive("amplitude", self.amplitude_deg, "deg")
         if self.amplitude_deg > 90:
             raise InputError(f"amplitude must be in (0, 90] deg, got {self.amplitude_deg!r}", "amplitude")
-        object.__setattr__(self, "robot", resolve_robot(self.robot))
+        resolve_robot(self.cable.robot)  # a bad robot is refused before anything runs
         check_int("robustness", self.robustness, 0, 100000)
         check_int("seed", self.seed, 0, 2**32 - 1)
         check_int("cycles", self.cycles, 2, 1000)
@@ -117,14 +115,13 @@ class ClaimsRequest:
         return mapped.ClaimsMapConfig(axes={"slack_ratio": ((cable or self.cable).slack_ratio,)},
                                       base=cable or self.cable,
                                       amplitude_deg=self.amplitude_deg if amplitude_deg is None else amplitude_deg,
-                                      cycles=self.cycles, discard=self.discard, steps_per_cycle=self.steps_per_cycle,
-                                      robot=self.robot)
+                                      cycles=self.cycles, discard=self.discard, steps_per_cycle=self.steps_per_cycle)
 
     def parameters(self) -> dict:
         c = self.cable
         return {"slack_ratio": c.slack_ratio, "k_skin_rel": c.k_skin_rel, "k_cable_rel": c.k_cable_rel,
                 "stops": c.stops, "friction_ratio": c.friction_ratio, "gamma0_deg": c.gamma0_deg,
-                "amplitude_deg": self.amplitude_deg, "robot": self.robot.describe(), "quick": self.quick,
+                "amplitude_deg": self.amplitude_deg, "robot": self.cable.actuator().describe(), "quick": self.quick,
                 "robustness": self.robustness, "seed": self.seed, "cycles": self.cycles, "discard": self.discard,
                 "steps_per_cycle": self.steps_per_cycle}
 
@@ -211,7 +208,7 @@ def obstacles_claim(request: ClaimsRequest) -> Claim:
     from ..analysis import obstacles as ob
     from ..experiments.obstacles_figure import ObstacleFigureConfig, optimised_commands
 
-    base = ob.ObstacleConfig(robot=request.robot, slack_ratio=request.cable.slack_ratio,
+    base = ob.ObstacleConfig(robot=request.cable.actuator(), slack_ratio=request.cable.slack_ratio,
                              joint_limit_deg=75.0 if request.cable.stops else None)
     fig = ObstacleFigureConfig(obstacle=base)
     cmds = optimised_commands(fig, (0.0, 1.0))
@@ -288,7 +285,10 @@ def run(request: ClaimsRequest, progress=None) -> ClaimsResult:
 
 
 def _is_default(request: ClaimsRequest) -> bool:
-    return request.cable == mapped.CableParameters() and request.amplitude_deg == 60.0
+    """The request's cable scheme, medium and amplitude are the defaults (any actuator: the
+    optimisation learns through ideal spools, the obstacle trials run the request's robot)."""
+    c = replace(request.cable, robot="paper", position_gain=None)
+    return c == mapped.CableParameters() and request.amplitude_deg == 60.0
 
 
 def _optimised_at_defaults(request: ClaimsRequest) -> Claim:
