@@ -7,7 +7,10 @@ the joint limit at 75 deg):
 * target 3: one unbatched compliant cycle (G = 0.5, 200 steps), <= 4 ms (the whole ``simulate``
   call: packing, the kernel, the outputs, the Trajectory);
 * target 2: the sweep of 26 G values in [0, 1.25] x 7 cycles as one batch on every core,
-  <= 2 ms per batch member and cycle (whole call / 26 / 7); also on one thread.
+  <= 2 ms per batch member and cycle (whole call / 26 / 7); also on one thread;
+* the spool servos (the paper robot's actuators, docs/actuator.md): target 3's cycle with a servo
+  on every cable, <= 1.25 x the ideal spools' (the spools' local solves must not cost more than a
+  quarter of a step).
 
 Compiled timings exclude the first call (loading the cached kernels or compiling them, printed
 apart) and are the best of several runs; other processes on the machine share its cores.
@@ -33,6 +36,7 @@ from swimkit.media.presets import preset
 
 TARGET_CYCLE = 0.004  # s, target 3
 TARGET_MEMBER_CYCLE = 0.002  # s per batch member and cycle, target 2
+TARGET_SERVO_RATIO = 1.25  # spool servos / ideal spools, one cycle
 G_SWEEP = np.linspace(0.0, 1.25, 26)
 CYCLES = 7
 
@@ -80,6 +84,18 @@ def main() -> None:
     t_prog = _best(lambda: simulate(body, medium, sweep, command, cycles=CYCLES,
                                     progress=lambda s, n: progress.append(s)), 2)
     print(f"          with a progress callback (50-step chunks)       {t_prog:7.3f} s")
+
+    from swimkit.joints.servo import SpoolServo
+
+    servo = CableJoints.for_command(command, 0.5, medium, 0.1, joint_limit=limit, servo=SpoolServo.xl430())
+    simulate(body, medium, servo, command, cycles=1)
+    # interleaved, so that the load of other processes falls on both alike
+    pairs = [(_best(lambda: simulate(body, medium, one, command, cycles=1), 1),
+              _best(lambda: simulate(body, medium, servo, command, cycles=1), 1)) for _ in range(30)]
+    t_ideal, t_servo = min(p[0] for p in pairs), min(p[1] for p in pairs)
+    ratio = t_servo / t_ideal
+    print(f"spool servos: one compliant cycle (G = 0.5, 200 steps)    {t_servo * 1e3:7.2f} ms = x{ratio:.2f} the ideal "
+          f"spools' ({t_ideal * 1e3:.2f} ms, interleaved)   target x{TARGET_SERVO_RATIO:.2f}   {'ok' if ratio <= TARGET_SERVO_RATIO else 'OVER'}")
 
     if args.generic:
         t0 = time.perf_counter()
