@@ -56,7 +56,8 @@ def test_baseline_refuses_several_G():
 
 
 def test_cli_record_carries_the_library_baseline():
-    """The CLI's circular_command_* are the library's (the same config built from the options)."""
+    """The CLI's circular_command_* are the library's (the same config built from the options,
+    through the ideal spools the optimisation learns through)."""
     argv = ["optimize", "--medium", "granular", "--G", "0.25", "--elements", "4", "--order", "2", "--no-refine",
             "--iterations", "2", "--no-polish", "--cycles", "3", "--discard", "1", "--steps-per-cycle", "100",
             "--prediction-grid", "15", "--json"]
@@ -66,6 +67,6 @@ def test_cli_record_carries_the_library_baseline():
     d = json.loads(buf.getvalue())
     alone = compliance.run(compliance.CompliantRunConfig(
         swimmer=SWIMMER, G_values=(0.25,), amplitude_deg=d["circular_command_amplitude_deg"], cycles=3, discard=1,
-        steps_per_cycle=100, grid_points=15, joint_limit_deg=75.0))
+        steps_per_cycle=100, grid_points=15, joint_limit_deg=75.0, robot="ideal"))
     assert np.isclose(d["circular_command_displacement_per_cycle_bl"], float(alone.displacement_mean[0]), rtol=0,
                       atol=1e-12)
