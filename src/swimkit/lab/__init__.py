@@ -1,0 +1,13 @@
+"""From the model to the robot (docs/robot.md): plan a command as servo goal positions, drive the
+paper's DYNAMIXEL servos through the vendor's SDK, log what they did, compare the log with the model.
+
+* :mod:`.axes` -- the robot file's ``[[axis]]`` table (ids, joints, sides, zero offsets, directions);
+* :mod:`.xl430` -- the XL430's control table and units;
+* :mod:`.plan` -- ``swimkit robot plan``: goal-position schedule and its checks;
+* :mod:`.session` -- ``swimkit robot run``: the SDK session, the safe state, the log;
+* :mod:`.emulator` -- ``fake://``: a Protocol 2.0 servo emulator under the real SDK (a simulator);
+* :mod:`.trial_log` -- the netCDF log; :mod:`.compare` -- ``swimkit robot compare``.
+
+``dynamixel_sdk`` (the extra ``swimkit[robot]``) is imported only by :mod:`.session` and
+:mod:`.emulator`, when a run starts.
+"""
