@@ -300,9 +300,14 @@ def check_plan(plan: Plan, setup: RobotSetup, speed_limit: float = 1.0, tension_
            "position_range_pulses": EXTENDED_POSITION_RANGE, "stall_tension_n": t_stall,
            "peak_cable_tension_model_n": None, "tension_fraction": None, "stall_fraction_model": None,
            "backdriven_fraction_model": None}
-    if plan.model_tension is not None and hasattr(plan, "_model_kept"):
-        out.update(plan._model_summary)
-        tk, tension = plan._model_kept
+    if plan.model_tension is not None:
+        if hasattr(plan, "_model_kept"):
+            out.update(plan._model_summary)
+            tk, tension = plan._model_kept
+        else:  # a plan read back: its period of model tensions
+            tk, tension = plan.t, plan.model_tension
+            out.update({k: plan.meta.get("checks", {}).get(k) for k in
+                        ("stall_fraction_model", "peak_cable_tension_model_n", "backdriven_fraction_model")})
         peak = float(tension.max())
         out["tension_fraction"] = peak / t_stall
         over = tension > tension_limit * t_stall
