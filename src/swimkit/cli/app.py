@@ -8,15 +8,15 @@ import sys
 
 from .._version import __version__
 from ..errors import InputError, SwimkitError
-from . import (analyze, calibrate, claims, config, drag, explore, field, figure, obstacles, optimize, reproduce, simulate,
-               study, sweep)
+from . import (analyze, calibrate, claims, config, drag, explore, field, figure, obstacles, optimize, reproduce, robot,
+               simulate, study, sweep)
 
 EXIT_USAGE = 2
 EXIT_FAILURE = 1
 
 #: The subcommands, in the order ``swimkit --help`` lists them.
 COMMAND_MODULES = {m.NAME: m for m in (simulate, field, sweep, optimize, obstacles, claims, figure, reproduce, analyze,
-                                           drag, calibrate, study, explore)}
+                                           drag, calibrate, study, explore, robot)}
 
 
 class _Parser(argparse.ArgumentParser):
@@ -74,6 +74,8 @@ PARAMETER_FLAGS = {
     "noise_mm": "--noise-mm", "dropouts": "--dropouts", "frame_rate": "--frame-rate", "fit": "--fit",
     "force": "--force", "plane_joints": "--plane", "through": "--through", "wave_number": "--wave-number",
     "objective": "--objective", "robot": "--robot", "robustness": "--robustness", "quick": "--quick",
+    "speed_limit": "--speed-limit", "tension_limit": "--tension-limit", "port": "--port", "plan": "plan.csv",
+    "trial": "trial.nc",
 }
 
 
