@@ -24,7 +24,7 @@ def default_run():
     # 92 % at G = 1, so the threshold is raised to exercise the polish (the default is 0.9)
     return optimize_run.run(OptimizeConfig(G=1.0, problem=EmergentProblem(grid_points=21, refine_iterations=8),
                                            synthesis=SynthesisSettings(iterations=6), polish_iterations=6,
-                                           polish_below=0.97))
+                                           polish_below=0.97, traversal=False))
 
 
 @pytest.fixture(scope="module")
@@ -34,7 +34,8 @@ def cheap_runs():
     cfg = OptimizeConfig(G=1.0, swimmer=SwimmerConfig(medium="granular", elements_per_link=4),
                          problem=EmergentProblem(grid_points=15, order=2, starts=2, refine=False),
                          synthesis=SynthesisSettings(iterations=3, steps_per_cycle=100, verify_cycles=4, discard=1),
-                         polish_iterations=4, polish_below=0.97)  # the coarse learned command reaches ~0.90
+                         polish_iterations=4, polish_below=0.97,  # the coarse learned command reaches ~0.90
+                         traversal=False)  # the polish alone (the traversal route: tests/test_optimize_traversal.py)
     from dataclasses import replace
 
     return optimize_run.run(cfg), optimize_run.run(replace(cfg, polish=False))
@@ -159,7 +160,7 @@ def test_full_size_default_at_G_1():
     """The defaults a user gets: at least 90 % of the rigid optimum inside the box (90.2 % measured
     by the CLI's 41-point grid under the default skin of 0.4 tau_ref)."""
     d = optimize_run.run(OptimizeConfig(G=1.0)).to_dict()
-    assert d["command_route"] == "polished" and d["command_inside_box"] is True
+    assert d["command_route"] in ("polished", "traversal") and d["command_inside_box"] is True
     assert d["command_fraction_of_optimum"] >= 0.9
 
 
@@ -171,7 +172,7 @@ def test_learned_command_outside_the_box_is_replaced_at_G_1_25():
     r = optimize_run.run(OptimizeConfig(G=1.25))
     d = r.to_dict()
     assert d["synthesised_inside_box"] is False and "box" in d["polish_reason"]
-    assert d["command_inside_box"] is True and d["command_route"] == "polished"
+    assert d["command_inside_box"] is True and d["command_route"] in ("polished", "traversal")
     plain = optimize_run.run(OptimizeConfig(G=1.25, polish=False)).to_dict()
     assert plain["command_inside_box"] is False  # reported, not hidden
 

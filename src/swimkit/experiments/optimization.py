@@ -59,6 +59,10 @@ class OptimizationStudyConfig:
         rigid optimum.
     polish_max_rms_deg : float
         The polish keeps the realised gait within this RMS distance of the optimum, deg.
+    traversal : bool
+        Where a learned command falls short, also try the traversal-aware syntheses of ``swimkit
+        optimize`` (:func:`~swimkit.optimize.commands.traversal_settings`) and keep the best one inside
+        the box where it goes further than the polished (or learned) command.
     """
 
     swimmer: SwimmerConfig = field(default_factory=lambda: SwimmerConfig(medium="granular"))
@@ -69,6 +73,7 @@ class OptimizationStudyConfig:
     polish_iterations: int = 20
     polish_below: float = 0.9
     polish_max_rms_deg: float = 4.0
+    traversal: bool = True
 
     def __post_init__(self) -> None:
         for g in self.G_values:
@@ -321,6 +326,17 @@ def _polish(body, medium, joints, synth: SynthesisResult, optimum: EmergentOptim
             disp[i], peak[i], rms[i], rot[i] = e.displacement_mean[0], e.max_abs_alpha_deg[0], e.rms_error_deg[0], e.rotation[0]
             realised[i] = e.realised[0]
             commands[i] = e.commands[0]
+        if config.traversal:  # the traversal-aware synthesis (docs/dynamics.md), kept where it goes further
+            from .optimize_run import _traversal_candidate
+
+            tv = _traversal_candidate(body, medium, row, optimum.gait, config.synthesis,
+                                      math.degrees(config.problem.joint_limit))
+            if tv is not None and tv[2].displacement_mean[0] > disp[i]:
+                c = tv[2]
+                disp[i], peak[i], rms[i], rot[i] = (c.displacement_mean[0], c.max_abs_alpha_deg[0], c.rms_error_deg[0],
+                                                    c.rotation[0])
+                realised[i] = c.realised[0]
+                commands[i] = tv[1]
     limit_deg = math.degrees(config.problem.joint_limit)
     return EndToEndResult(commands=commands, displacement_mean=disp, max_abs_alpha_deg=peak, rotation=rot,
                           rms_error_deg=rms, realised=realised, evaluations=evaluations,

@@ -37,7 +37,7 @@ from ..joints.paper_robot import JOINT_LIMIT_DEG
 from ..gaits import FourierGait
 from ..optimize.commands import (JOINT_LIMIT_TOLERANCE_DEG, CommandCheck, EndToEndResult, SynthesisResult,
                                  SynthesisSettings, TrialCounts, cable_joints_for_target, optimize_command_end_to_end,
-                                 synthesize_commands, verify_commands)
+                                 synthesize_commands, traversal_settings, verify_commands)
 from ..optimize.chain import ChainOptimum, ChainProblem, optimize_chain_gait
 from ..optimize.emergent import EmergentOptimum, EmergentProblem, GaitScore, optimize_emergent_gait
 from ..provenance import provenance
@@ -51,7 +51,7 @@ COMPLIANCE = ("rigid", "spring", "cable")
 #: Smallest relative gain in displacement for which another polish round is run.
 POLISH_GAIN = 1e-3
 #: Names of the routes a returned command can come from (``command_route``).
-ROUTES = ("synthesised", "polished", "end-to-end")
+ROUTES = ("synthesised", "traversal", "polished", "end-to-end")
 
 
 @dataclass(frozen=True)
@@ -76,6 +76,12 @@ class OptimizeConfig:
         at "positive directional derivative"), and a restart goes on from the best command found.
         The rounds stop when one gains less than :data:`POLISH_GAIN` relative (or ends outside
         the box).
+    traversal : bool
+        Cable scheme, where the synthesised command falls short: also synthesise the
+        traversal-aware commands (:func:`~swimkit.optimize.commands.traversal_settings`: the
+        target made monotone between its extremes and clipped inside the box, smoothed commands
+        of order 15-20), each verified by the common protocol; the best one inside the box is the
+        candidate ``"traversal"``.
     """
 
     swimmer: SwimmerConfig = field(default_factory=lambda: SwimmerConfig(medium="granular"))
@@ -95,6 +101,7 @@ class OptimizeConfig:
     polish_iterations: int = 20
     polish_max_rms_deg: float = 4.0
     polish_rounds: int = 3
+    traversal: bool = True
 
     def __post_init__(self) -> None:
         if self.compliance not in COMPLIANCE:
@@ -354,6 +361,12 @@ def run(config: OptimizeConfig, progress=None, circle: "CompliantRunConfig | Non
     candidates = [("synthesised", synth.commands[0], learned)]
     reason = shortfall(float(synth.displacement_mean[0]), float(synth.max_abs_alpha_deg[0]), optimum.score.exact_bl,
                        config)
+    traversal = None
+    if config.traversal and reason is not None and isinstance(joints, CableJoints):
+        stage("traversal-aware synthesis")
+        traversal = _traversal_candidate(body, medium, joints, optimum.gait, st, config.joint_limit_deg)
+        if traversal is not None:
+            candidates.append(traversal)
     polished = polished_check = None
     polish_error = None
     polish_rounds = 0
@@ -409,6 +422,23 @@ def run(config: OptimizeConfig, progress=None, circle: "CompliantRunConfig | Non
                           check=check, route=route, polish_reason=reason, polished=polished,
                           polished_check=polished_check, end_to_end_check=e2e_check, polish_error=polish_error,
                           polish_rounds=polish_rounds, chain=chain, circle=baseline, trials=trials)
+
+
+def _traversal_candidate(body, medium, joints, target, settings: SynthesisSettings, limit_deg: float):
+    """``("traversal", command, check)``: the best traversal-aware synthesis inside the box
+    (:func:`~swimkit.optimize.commands.traversal_settings`), None if none is inside. A variant
+    whose simulation does not converge is skipped."""
+    best = None
+    for s in traversal_settings(settings, limit_deg):
+        try:
+            r = synthesize_commands(body, medium, joints, target, s)
+        except ConvergenceError:
+            continue
+        c = CommandCheck(r.displacement_mean, r.displacement_std, r.rotation, r.rms_error_deg, r.max_abs_alpha_deg,
+                         r.realised)
+        if c.inside_box(limit_deg)[0] and (best is None or c.displacement_mean[0] > best[2].displacement_mean[0]):
+            best = ("traversal", r.commands[0], c)
+    return best
 
 
 def chain_optimum(body, medium, problem: EmergentProblem) -> tuple[ChainOptimum, EmergentOptimum]:

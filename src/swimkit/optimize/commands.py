@@ -63,6 +63,20 @@ class SynthesisSettings:
     bound_start : bool
         Cable scheme: start the learning from the geometric inverse of the cable bounds
         (:meth:`~swimkit.joints.CableJoints.bound_inverse`) instead of the target itself.
+    monotone : bool
+        Learn the target made monotone between its extremes (:func:`monotone_target`): one
+        reversal up and one down per joint and cycle. The optimum's small dips near the stops
+        (0.6 and 2 deg) each ask a cable-driven joint at high G for a full crossing of the
+        compliant region (137 deg of command at G = 1.25), which the command cannot make without
+        driving the joint back and forth (docs/dynamics.md, "the traversal").
+    clip_deg : float or None
+        Clip the learned target at ``+-clip_deg`` (deg), so the joint is not pressed into its
+        stops (whose deflection counts against the box). None: no clip.
+    sigma : float
+        Lanczos smoothing of the learned command: harmonic k of order N scaled by
+        ``sinc(k / (N + 1)) ** sigma`` after every projection (0: none). It damps the ringing
+        (Gibbs) of the command's fast crossings, which a taut cable passes on to the joint
+        amplified by the slack ratio.
     """
 
     order: int = 10
@@ -75,6 +89,9 @@ class SynthesisSettings:
     discard: int = 2
     derivative_gain: float = 0.0
     bound_start: bool = True
+    monotone: bool = False
+    clip_deg: float | None = None
+    sigma: float = 0.0
 
     def __post_init__(self) -> None:
         check_int("order", self.order, 1, 50)
@@ -86,6 +103,61 @@ class SynthesisSettings:
         check_positive("tolerance_deg", self.tolerance_deg, "deg")
         check_int("verify_cycles", self.verify_cycles, 2, 100)
         check_int("discard", self.discard, 0, self.verify_cycles - 1)
+        if self.clip_deg is not None:
+            check_positive("clip_deg", self.clip_deg, "deg")
+        if not (math.isfinite(self.sigma) and self.sigma >= 0):
+            raise InputError(f"sigma must be a finite number >= 0, got {self.sigma!r}", "sigma")
+
+
+#: The traversal-aware syntheses tried (:func:`traversal_settings`): Fourier orders of the command,
+#: clips below the joint limit (deg), and the Lanczos power. Measured at G = 1.25 (docs/dynamics.md):
+#: the realised displacement depends on them by several points, so the variants are all tried.
+TRAVERSAL_ORDERS = (15, 18, 20)
+TRAVERSAL_CLIP_MARGINS_DEG = (2.5, 3.0, 3.5)
+TRAVERSAL_SIGMA = 1.0
+
+
+def traversal_settings(settings: "SynthesisSettings", joint_limit_deg: float = JOINT_LIMIT_DEG) -> list:
+    """The variants of ``settings`` for the traversal-aware synthesis: the monotone target
+    (:func:`monotone_target`) clipped each of :data:`TRAVERSAL_CLIP_MARGINS_DEG` inside the box, a
+    command of each order of :data:`TRAVERSAL_ORDERS` (not below ``settings.order``), Lanczos
+    smoothing :data:`TRAVERSAL_SIGMA`."""
+    from dataclasses import replace
+
+    orders = sorted({max(o, settings.order) for o in TRAVERSAL_ORDERS})
+    return [replace(settings, order=o, monotone=True, clip_deg=joint_limit_deg - m, sigma=TRAVERSAL_SIGMA)
+            for o in orders for m in TRAVERSAL_CLIP_MARGINS_DEG]
+
+
+def monotone_target(alpha: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The periodic samples ``alpha`` (n, N_j) made monotone between each joint's extremes, and
+    the direction each joint is driven in, (n, N_j) of +-1.
+
+    Per joint the cycle is split at its global minimum and maximum into a rising and a falling
+    arc; on each arc the samples are replaced by the monotone envelope toward the nearer
+    extreme (a dip below the top is held at the level before it, a bump above the bottom
+    likewise), so each joint reverses once up and once down a cycle. The direction is +1 on the
+    rising arc (to the end of the top plateau) and -1 on the falling one (to the end of the
+    bottom plateau): a plateau is held by the cable that drove the joint there.
+    """
+    alpha = np.asarray(alpha, float)
+    n, nj = alpha.shape
+    out = np.empty_like(alpha)
+    direction = np.empty_like(alpha)
+    for j in range(nj):
+        i0 = int(np.argmin(alpha[:, j]))
+        x = np.roll(alpha[:, j], -i0)  # starts at the global minimum
+        im = int(np.argmax(x))
+        rise, fall = x[:im + 1], x[im:]
+        r = np.where(rise >= 0, np.maximum.accumulate(rise), np.minimum.accumulate(rise[::-1])[::-1])
+        f = np.where(fall >= 0, np.maximum.accumulate(fall[::-1])[::-1], np.minimum.accumulate(fall))
+        y = np.concatenate([np.maximum.accumulate(r), np.minimum.accumulate(f)[1:]])
+        d = np.concatenate([np.ones(im + 1), -np.ones(n - im - 1)])
+        d[y >= y.max()] = 1.0  # the top plateau: still pushed up
+        d[y <= y.min()] = -1.0  # the bottom plateau (at the start of the rolled cycle): still pushed down
+        out[:, j] = np.roll(y, i0)
+        direction[:, j] = np.roll(d, i0)
+    return out, direction
 
 
 @dataclass(frozen=True)
@@ -283,8 +355,14 @@ def _rms_deg(alpha: np.ndarray, target: np.ndarray) -> np.ndarray:
     return np.degrees(np.sqrt(np.mean(np.sum((alpha - target) ** 2, axis=-1), axis=-1)))
 
 
-def _project(t: np.ndarray, psi: np.ndarray, order: int, period: float) -> list[FourierGait]:
-    return [FourierGait.fit(t, psi[i], order, period) for i in range(psi.shape[0])]
+def _project(t: np.ndarray, psi: np.ndarray, order: int, period: float, sigma: float = 0.0) -> list[FourierGait]:
+    """Least-squares Fourier series of ``order`` per row, harmonic k scaled by the Lanczos factor
+    ``sinc(k / (order + 1)) ** sigma`` (``sigma`` 0: the plain projection)."""
+    out = [FourierGait.fit(t, psi[i], order, period) for i in range(psi.shape[0])]
+    if sigma:
+        f = np.sinc(np.arange(1, order + 1) / (order + 1)) ** sigma
+        out = [FourierGait(g.cos_coefficients * f, g.sin_coefficients * f, g.constant, period) for g in out]
+    return out
 
 
 def cable_joints_for_target(target: Gait, G, medium: Medium, link_length: float, **kwargs) -> CableJoints:
@@ -304,6 +382,17 @@ def synthesize_commands(body: Body, medium: Medium, joints: JointModel, target: 
     T = target.period
     t = np.arange(n + 1) * T / n
     a_star = target.shape(t)
+    direction = None
+    if settings.monotone or settings.clip_deg is not None:
+        # the learned target (the verification below measures against ``target`` itself)
+        direction = np.where(target.velocity(t[:-1]) >= 0, 1.0, -1.0)
+        a_learn = a_star[:-1]
+        if settings.monotone:
+            a_learn, direction = monotone_target(a_learn)
+        if settings.clip_deg is not None:
+            c = math.radians(settings.clip_deg)
+            a_learn = np.clip(a_learn, -c, c)
+        a_star = np.concatenate([a_learn, a_learn[:1]])
     history = []
     if joints.is_rigid:
         # No synthesis: the shape is the command, so the command is the target itself.
@@ -319,11 +408,11 @@ def synthesize_commands(body: Body, medium: Medium, joints: JointModel, target: 
         method = "learning (shooting)"
         if isinstance(joints, CableJoints) and settings.bound_start:
             # Start from the geometric inverse of the cable bounds along the target.
-            ad_star = target.velocity(t[:-1])
+            ad_star = target.velocity(t[:-1]) if direction is None else direction
             psi = np.stack([joints.row(i).bound_inverse(a_star[:-1], ad_star) for i in range(nb)])
         else:
             psi = np.broadcast_to(a_star[:-1], (nb, n, a_star.shape[-1])).copy()
-        commands = _project(t[:-1], psi, settings.order, T)
+        commands = _project(t[:-1], psi, settings.order, T, settings.sigma)
         for it in range(settings.iterations + 1):
             tr = simulate(body, medium, joints, commands, cycles=settings.cycles, steps_per_cycle=n,
                           alpha0=np.broadcast_to(a_star[0], (nb, a_star.shape[-1])))
@@ -341,7 +430,7 @@ def synthesize_commands(body: Body, medium: Medium, joints: JointModel, target: 
                 # PD-type learning: the error's rate, so the joints also follow the target's direction
                 # of motion (the granular map depends on the direction of alpha_dot, not only on the path).
                 update = update + settings.derivative_gain * np.gradient(err, t, axis=1)[:, :-1]
-            commands = _project(t[:-1], current + settings.gain * update, settings.order, T)
+            commands = _project(t[:-1], current + settings.gain * update, settings.order, T, settings.sigma)
     # A prescribed shape (rigid joints) repeats identically and has no transient: verify_commands
     # simulates one cycle from the command's own initial shape.
     check = verify_commands(body, medium, joints, commands, target, steps_per_cycle=n,
@@ -460,12 +549,15 @@ def optimize_command_end_to_end(body: Body, medium: Medium, joints: JointModel, 
     n_con = nj * (n * (cycles - discard) + 1)  # |alpha_i| <= bound at every kept sample, every joint
     counter = {"sims": 0}
 
+    # the refit keeps the start's own harmonics (a start of order > 10 is not truncated)
+    fit_order = max(order, 10, *(g.order for g in start if isinstance(g, FourierGait)))
+
     def commands_for(X: np.ndarray) -> list[FourierGait]:
         # X (B, nx): corrections per row
         out = []
         for i in range(X.shape[0]):
             d = basis @ X[i].reshape(nj, -1).T
-            out.append(FourierGait.fit(tt, base[i % nb] + d, max(order, 10), T))
+            out.append(FourierGait.fit(tt, base[i % nb] + d, fit_order, T))
         return out
 
     def objective(tr, disc: int, m: int = 1) -> np.ndarray:
