@@ -100,3 +100,17 @@ def test_cli_claims_json_and_bad_input(tmp_path):
     assert again.returncode == 2 and "exists" in again.stderr
     assert math.isfinite(rec["claims"]["shape_G0_follows"]["value"])
     assert np.isclose(rec["claims"]["shape_G0_follows"]["threshold"], 0.05)
+
+
+@pytest.mark.slow
+def test_all_nine_claims_at_the_defaults():
+    """The slow claims at the defaults (about a minute): optimised_all_G from the optimisation
+    study holds (0.907 at G = 1.25, docs/claims.md), obstacles_compliance_helps does not (the
+    paper row: G = 1 passes no more often than G = 0, docs/obstacles.md)."""
+    res = rc.run(rc.ClaimsRequest())
+    got = {c.name: c for c in res.claims}
+    assert set(got) == set(mapped.CLAIMS) | set(rc.SLOW_CLAIMS)
+    assert got["optimised_all_G"].holds and 0.90 <= got["optimised_all_G"].value < 1.0
+    ob = got["obstacles_compliance_helps"]
+    assert -1.0 <= ob.value <= 1.0 and not ob.holds
+    assert not res.all_hold
