@@ -32,8 +32,7 @@ import numpy as np
 
 from ..errors import ConvergenceError, InputError
 from ..experiments import claims as mapped
-from ..experiments.swimmer import SwimmerConfig
-from ..joints.servo import ROBOT_PRESETS, resolve_robot
+from ..joints.servo import resolve_robot
 from ..provenance import provenance
 from ..validation import check_int, check_positive
 
@@ -302,4 +301,4 @@ def _optimised_at_defaults(request: ClaimsRequest) -> Claim:
     return _claim("optimised_all_G", worst, ">=", OPTIMISED_KEPT)
 
 
-__all__ = ["ClaimsRequest", "ClaimsResult", "Claim", "run", "SLOW_CLAIMS", "DESCRIPTIONS", "ROBOT_PRESETS"]
+__all__ = ["ClaimsRequest", "ClaimsResult", "Claim", "run", "SLOW_CLAIMS", "DESCRIPTIONS"]
