@@ -161,6 +161,15 @@ def test_a_weak_servo_stalls_and_the_joint_stops_following():
     k = tr.steps_per_cycle
     # the stalled joint does not reach the commanded amplitude
     assert np.max(np.abs(tr.alpha[0, -k:])) < 0.9 * math.radians(60)
+    # the stalled instants as intervals, per cable: inside the run, ordered, covering the mask
+    spans = act.intervals("stalled")
+    assert len(spans) == 4 and any(spans)
+    dt = tr.t[1] - tr.t[0]
+    for c, cable in enumerate(spans):
+        covered = sum(round((b - a) / dt) + 1 for a, b in cable)
+        assert covered == int(act.stalled[0, :, c].sum())
+        assert all(a <= b for a, b in cable) and all(cable[i][1] < cable[i + 1][0] for i in range(len(cable) - 1))
+    assert act.intervals("backdriven") == [[], [], [], []]
     # a stalled spool holds: its cable carries more than the stall tension (the gear train is not
     # back-driven below T_bd = 2 T_stall), and never much more than T_bd (it pays out past it)
     ts = weak.stall_tension(RS)

@@ -64,6 +64,19 @@ class CableActuation:
         """Largest cable tension over the kept cycles, N (B,)."""
         return np.max(self.tension[:, self.kept], axis=(1, 2))
 
+    def intervals(self, kind: str = "stalled", row: int = 0) -> list:
+        """Per cable (2 n_joints lists), the ``[t_start, t_end]`` s of the runs of instants a spool
+        is ``"stalled"`` or ``"backdriven"`` in batch row ``row``, over the whole run."""
+        if kind not in ("stalled", "backdriven"):
+            raise InputError(f"kind must be 'stalled' or 'backdriven', got {kind!r}", "kind")
+        mask = getattr(self, kind)[row]
+        out = []
+        for c in range(mask.shape[-1]):
+            m = np.concatenate([[False], mask[:, c], [False]])
+            edges = np.flatnonzero(np.diff(m.astype(int)))
+            out.append([[float(self.t[a]), float(self.t[b - 1])] for a, b in zip(edges[::2], edges[1::2])])
+        return out
+
     def summary(self, row: int = 0) -> dict:
         """The JSON fields of batch row ``row``: ``joint_torque_limit_n_m`` (None: no limit),
         ``stall_fraction`` and ``backdriven_fraction`` (None for ideal spools: no motor),
