@@ -11,3 +11,7 @@ paper's DYNAMIXEL servos through the vendor's SDK, log what they did, compare th
 ``dynamixel_sdk`` (the extra ``swimkit[robot]``) is imported only by :mod:`.session` and
 :mod:`.emulator`, when a run starts.
 """
+
+from . import axes, compare, plan, trial_log, xl430
+
+__all__ = ["axes", "xl430", "plan", "trial_log", "compare"]
