@@ -210,9 +210,9 @@ class ObstacleConfig:
         if self.torque_limit is not None:
             check_positive("torque_limit", self.torque_limit, "N m")
             if self.robot.servo is not None:
-                raise InputError(f"torque_limit (a limit at the joint) applies to ideal spools only; the robot "
-                                 f"{self.robot.name!r} has spool servos, which limit the cables themselves "
-                                 "(use robot='ideal' with torque_limit)", "torque_limit")
+                raise InputError(f"torque_limit (a limit at the joint) applies to ideal spools only (robot ideal); "
+                                 f"the robot {self.robot.name!r} has spool servos, which limit the cables "
+                                 "themselves", ("torque_limit", "robot"))
         nj = self.swimmer.n_joints
         if self.command.n_joints != nj:
             raise InputError(f"the command has {self.command.n_joints} joints but the body has {self.swimmer.n_links} "

@@ -298,7 +298,7 @@ def parse_fake_url(url: str) -> dict:
     allowed = {"absent", "drop", "corrupt", "fault_after", "hardware_error", "interrupt_after"}
     bad = sorted(set(q) - allowed)
     if bad:
-        raise InputError(f"--port {url}: unknown emulator option {bad[0]!r} (allowed: {', '.join(sorted(allowed))})",
+        raise InputError(f"port {url}: unknown emulator option {bad[0]!r} (allowed: {', '.join(sorted(allowed))})",
                          "port")
     out: dict = {}
     try:
@@ -310,5 +310,5 @@ def parse_fake_url(url: str) -> dict:
         if "hardware_error" in q:
             out["hardware_error"] = {int(a): float(b) for a, b in (v.split("@") for v in q["hardware_error"][0].split(","))}
     except ValueError:
-        raise InputError(f"--port {url}: emulator options are integers (hardware_error=ID@SECONDS)", "port") from None
+        raise InputError(f"port {url}: emulator options are integers (hardware_error=ID@SECONDS)", "port") from None
     return out

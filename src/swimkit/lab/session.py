@@ -81,9 +81,9 @@ def open_port(port: str, baud: int, plan: Plan | None = None, setup: RobotSetup 
     try:
         ok = ph.openPort()
     except Exception as exc:  # pyserial raises SerialException (an OSError subclass or not)
-        raise InputError(f"--port {port} cannot be opened: {exc}", "port") from None
+        raise InputError(f"port {port} cannot be opened: {exc}", "port") from None
     if not ok or not ph.setBaudRate(baud):
-        raise InputError(f"--port {port} cannot be opened at {baud} baud", "port")
+        raise InputError(f"port {port} cannot be opened at {baud} baud", "port")
     return ph
 
 
