@@ -73,9 +73,8 @@ PARAMETER_FLAGS = {
     "markers": "--markers", "vertical_axis": "--vertical-axis", "max_gap": "--max-gap", "start": "--start",
     "noise_mm": "--noise-mm", "dropouts": "--dropouts", "frame_rate": "--frame-rate", "fit": "--fit",
     "force": "--force", "plane_joints": "--plane", "through": "--through", "wave_number": "--wave-number",
-    "objective": "--objective", "robot": "--robot", "torque_limit": "--torque-limit", "robustness": "--robustness", "quick": "--quick",
-    "speed_limit": "--speed-limit", "tension_limit": "--tension-limit", "port": "--port",
-   
+    "objective": "--objective", "robot": "--robot", "torque_limit": "--torque-limit", "robustness": "--robustness",
+    "quick": "--quick", "speed_limit": "--speed-limit", "tension_limit": "--tension-limit", "port": "--port",
 }
 
 
