@@ -25,7 +25,8 @@ def test_every_command_takes_config(name, tmp_path):
     f = tmp_path / "c.toml"
     has_out = "--out" in {s for a in p._actions for s in a.option_strings}
     f.write_text("json = true\n" + ('out = "o.nc"\n' if has_out else ""))
-    positional = {"study": ["status", "S.zarr"], "analyze": ["trial.csv"], "calibrate": ["trial.csv", "--fit", "slack_ratio"]}
+    positional = {"study": ["status", "S.zarr"], "analyze": ["trial.csv"], "calibrate": ["trial.csv", "--fit", "slack_ratio"],
+                  "robot": ["compare", "trial.nc"]}
     argv = [name, *positional.get(name, []), "--config", str(f)]
     assert parse(*argv).json is True
 

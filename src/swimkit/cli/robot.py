@@ -89,6 +89,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     cp.add_argument("trial", metavar="trial.nc", help="a log of `swimkit robot run`")
     cp.add_argument("--json", action="store_true", help="print one JSON object (keys in docs/robot.md)")
     cp.add_argument("--quiet", action="store_true", help="(no progress here)")
+    p.subcommands = {"plan": pl, "run": rn, "compare": cp}  # --config FILE.toml follows them (cli/config.py)
 
 
 def run(args) -> int:
