@@ -173,7 +173,7 @@ def test_learned_command_outside_the_box_is_replaced_at_G_1_25():
     d = r.to_dict()
     assert d["synthesised_inside_box"] is False and "box" in d["polish_reason"]
     assert d["command_inside_box"] is True and d["command_route"] in ("polished", "traversal")
-    plain = optimize_run.run(OptimizeConfig(G=1.25, polish=False)).to_dict()
+    plain = optimize_run.run(OptimizeConfig(G=1.25, polish=False, traversal=False)).to_dict()
     assert plain["command_inside_box"] is False  # reported, not hidden
 
 
