@@ -8,7 +8,7 @@ import time
 
 import numpy as np
 
-from swimkit.analysis import obstacles as ob
+from swimkit.runs import obstacles as ob
 from swimkit.dynamics.forward import simulate
 from swimkit.gaits.shifted import PhaseShifted
 

@@ -6,7 +6,7 @@ Prints one JSON line per (command, G) with the probabilities for the model's 10-
 for the auto window (twice the free crossing time), from the same trajectories. Joint stops at
 75 deg (ObstacleConfig's default); the optimised command runs through the cable scheme it was
 synthesised for (cable_reference = its target gait), on the paper's robot (spool servos), slowed
-to a period its spools can follow (swimkit.analysis.obstacles.executable; period_s in the output).
+to a period its spools can follow (swimkit.runs.obstacles.executable; period_s in the output).
 The G values are those of OPT_DIR's G<value> folders.
 """
 
@@ -18,7 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
-from swimkit.analysis import obstacles as ob
+from swimkit.runs import obstacles as ob
 
 
 def summary(runs):

@@ -6,7 +6,7 @@ OPT_DIR holds G0/command.csv and G1/command.csv written by
 One parameter at a time from the default (paper row: pillar diameter 0.05 m, spacing 0.17 m,
 friction 0.3; joint stops at 75 deg; the paper's robot, spool servos), N x N trials per cell
 (default 4), seeded (seed 0), the model's 10-cycle window; every optimised command slowed to a
-period the robot's spools can follow (swimkit.analysis.obstacles.executable). The pillar-size
+period the robot's spools can follow (swimkit.runs.obstacles.executable). The pillar-size
 scan keeps the opening (spacing - diameter = 0.12 m) fixed; the actuator rows replace the robot by
 ideal spools, alone or behind the older yielding joint torque limit. Prints one JSON line per
 (parameter, value, G).
@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-from swimkit.analysis import obstacles as ob
+from swimkit.runs import obstacles as ob
 from swimkit.errors import ConvergenceError
 
 SCAN = [("default", None, {}),

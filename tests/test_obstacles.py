@@ -12,7 +12,7 @@ import pytest
 from scipy.optimize import brentq
 
 import swimkit as sk
-from swimkit.analysis import obstacles as ob
+from swimkit.runs import obstacles as ob
 from swimkit.cli import main
 from swimkit.dynamics.forward import simulate
 from swimkit.environment import PillarContact, PillarLayout, WorldForce, paper_row, random_field, read_csv

@@ -5,7 +5,7 @@ import math
 
 import numpy as np
 
-from swimkit.analysis import obstacles as ob
+from swimkit.runs import obstacles as ob
 from swimkit.experiments import FIGURES, obstacles_figure
 
 

@@ -10,7 +10,7 @@ import math
 import numpy as np
 import pytest
 
-from swimkit.analysis import obstacles as ob
+from swimkit.runs import obstacles as ob
 from swimkit.cli import main
 from swimkit.dynamics.forward import simulate
 from swimkit.environment import PillarContact, PillarLayout, WorldForce, paper_row

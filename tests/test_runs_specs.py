@@ -110,7 +110,7 @@ def test_cables_build_is_the_configs_former_builder():
                                      slack_ratio=1.5, joint_limit=math.radians(75.0))
     _same_joints(specs.CablesSpec(G=G, k_skin_rel=0.35, k_cable_rel=50.0, slack_ratio=1.5).build(cmd, medium, L),
                  before)
-    # analysis/obstacles.py before: np.full(n, G)
+    # runs/obstacles.py before: np.full(n, G)
     before = CableJoints.for_command(cmd, np.full(4, 1.0), medium, L, slack_ratio=1.7,
                                      joint_limit=math.radians(75.0))
     _same_joints(specs.CablesSpec(G=(1.0,) * 4).build(cmd, medium, L), before)
@@ -151,7 +151,7 @@ def test_G_is_checked_once_with_its_name_and_range(G):
 
 
 def test_the_configs_check_G_through_the_spec():
-    from swimkit.analysis.obstacles import ObstacleConfig
+    from swimkit.runs.obstacles import ObstacleConfig
     from swimkit.experiments.compliance import CompliantRunConfig
 
     for make in (lambda: CompliantRunConfig(G_values=(0.5, -1.0)), lambda: ObstacleConfig(G=-1.0)):
@@ -186,7 +186,7 @@ def test_paper_robot_numbers_are_in_one_place():
     assert (paper_robot.PULLEY_RADIUS, paper_robot.NOMINAL_LENGTH, paper_robot.SPOOL_DIAMETER) == (
         DEFAULT_PULLEY_RADIUS, DEFAULT_NOMINAL_LENGTH, DEFAULT_SPOOL_DIAMETER)
     from swimkit.analysis.calibration import CalibrationModel
-    from swimkit.analysis.obstacles import ObstacleConfig
+    from swimkit.runs.obstacles import ObstacleConfig
     from swimkit.experiments.compliance import CompliantRunConfig
     from swimkit.explorer.data import ExplorerConfig
     from swimkit.optimize.chain import ChainProblem

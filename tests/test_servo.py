@@ -232,7 +232,7 @@ def test_power_balance_with_spool_servos(paper_free):
 
 
 def test_executable_slows_a_command_the_spools_cannot_follow():
-    from swimkit.analysis import obstacles as ob
+    from swimkit.runs import obstacles as ob
 
     fast = sk.CircleGait(amplitude=math.radians(60), period=2.0)  # bound rate 1.7 x 3.3 rad/s at G = 1
     cfg = ob.ObstacleConfig(G=1.0, command=fast)

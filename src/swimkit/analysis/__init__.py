@@ -5,12 +5,10 @@ Modules: :mod:`~swimkit.analysis.energetics` (work, efficiencies, power series o
 trials), :mod:`~swimkit.analysis.kinematics` (markers to shape and pose),
 :mod:`~swimkit.analysis.synthetic` (simulated runs as tracked trials),
 :mod:`~swimkit.analysis.drag` (drag tests), :mod:`~swimkit.analysis.calibration` (model
-parameters fitted to trials), :mod:`~swimkit.analysis.preset_file` (fitted models as TOML),
-:mod:`~swimkit.analysis.obstacles` (outcomes and metrics among pillars).
+parameters fitted to trials), :mod:`~swimkit.analysis.preset_file` (fitted models as TOML). The
+obstacle run (outcomes and metrics among pillars) is :mod:`swimkit.runs.obstacles`.
 """
 
 from . import calibration, drag, energetics, kinematics, preset_file, synthetic, tracking
-from .obstacles import ObstacleConfig, ObstacleResult, ObstacleRun, read_command_csv, run, run_trials, trial_grid
 
-__all__ = ["energetics", "calibration", "drag", "kinematics", "preset_file", "synthetic", "tracking",
-           "ObstacleConfig", "ObstacleResult", "ObstacleRun", "read_command_csv", "run", "run_trials", "trial_grid"]
+__all__ = ["energetics", "calibration", "drag", "kinematics", "preset_file", "synthetic", "tracking"]

@@ -89,7 +89,7 @@ def rules() -> list:
 
 
 def config_from_args(args):
-    from ..analysis import obstacles as ob
+    from ..runs import obstacles as ob
     from ..environment.pillars import LAYOUTS, read_csv
     from ..experiments.prescribed import build_gait
 
@@ -117,7 +117,7 @@ def config_from_args(args):
 
 
 def run(args) -> int:
-    from ..analysis import obstacles as ob
+    from ..runs import obstacles as ob
 
     opt.refuse_inapplicable(args, rules())
     outputs = Outputs(args.force)

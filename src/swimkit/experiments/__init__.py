@@ -195,7 +195,7 @@ def _obstacle_config(probability: bool) -> Callable[[bool], obstacles_figure.Obs
     probabilities (the circle is too slow for 10 cycles). Quick: coarse optimisation, 100 steps
     per cycle, G = 0 and 1, 2 x 2 trials."""
     def make(quick: bool) -> obstacles_figure.ObstacleFigureConfig:
-        from ..analysis.obstacles import ObstacleConfig
+        from ..runs.obstacles import ObstacleConfig
 
         base = ObstacleConfig(window_cycles=None) if probability else ObstacleConfig()
         if not quick:

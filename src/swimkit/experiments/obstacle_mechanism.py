@@ -4,7 +4,7 @@ The paper: with the optimised gait the rigid robot (G = 0) gets stuck among the 
 compliant one (G = 1) passes. This study runs the optimised commands (learned through the cable
 scheme at each G, as the obstacle figures do) on the paper's row with the paper's robot (spool
 servos), each slowed if need be to a period its spools can follow
-(:func:`swimkit.analysis.obstacles.executable`), ``trials x trials`` runs per G and candidate:
+(:func:`swimkit.runs.obstacles.executable`), ``trials x trials`` runs per G and candidate:
 
 * ``default``: the paper row (5 cm pillars, 17 cm apart: a 12 cm opening), friction 0.3;
 * one change at a time: a weak skin (0.05 tau_ref, the paper's "weak spring"), pillar friction 0
@@ -25,7 +25,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from ..analysis import obstacles as ob
+from ..runs import obstacles as ob
 from ..provenance import provenance
 from .obstacles_figure import ObstacleFigureConfig, OptimisedCommands, optimised_commands
 

@@ -11,7 +11,7 @@ from files) so the figure is reproducible from its config alone:
 2. the commands that realise it through the cable scheme at every G, all G in one batched
    learning loop (:func:`swimkit.optimize.commands.synthesize_commands`, as the optimisation
    study does), the scheme sized on the optimum (``cable_reference``);
-3. :mod:`swimkit.analysis.obstacles` runs them (and the paper's circle, A = 60 deg) on the
+3. :mod:`swimkit.runs.obstacles` runs them (and the paper's circle, A = 60 deg) on the
    default row with the default contact, the paper's robot (spool servos) and joint stops, each
    optimised command slowed if need be to a period the robot's spools can follow.
 
@@ -28,7 +28,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from ..analysis import obstacles as ob
+from ..runs import obstacles as ob
 from ..gaits.circle import CircleGait
 from ..optimize.commands import SynthesisSettings, cable_joints_for_target, synthesize_commands
 from ..optimize.emergent import EmergentProblem, optimize_emergent_gait
@@ -95,7 +95,7 @@ class OptimisedCommands:
 
     def config(self, base: ob.ObstacleConfig, G: float) -> ob.ObstacleConfig:
         """The obstacle run of the command of ``G``, slowed if need be to a period the robot's spools
-        can follow (:func:`swimkit.analysis.obstacles.executable`; unchanged for ideal spools)."""
+        can follow (:func:`swimkit.runs.obstacles.executable`; unchanged for ideal spools)."""
         i = self.G.index(float(G))
         return ob.executable(replace(base, G=float(G), command=self.commands[i], cable_reference=self.optimum.gait))
 

@@ -145,7 +145,7 @@ def read_plan(path: str | Path) -> Plan:
 def read_command_samples(path: str | Path) -> tuple[np.ndarray, np.ndarray, float]:
     """``(t, psi, period)`` of a command.csv: one period of samples (the closing sample dropped),
     ``t`` from 0, ``psi`` rad."""
-    from ..analysis.obstacles import read_command_csv
+    from ..runs.obstacles import read_command_csv
 
     read_command_csv(path)  # checks the file (header, numbers, samples)
     with open(path, newline="") as f:
@@ -194,7 +194,7 @@ def _instant(plan_t: np.ndarray, i: int) -> str:
 def build_plan(command_path: str | Path, setup: RobotSetup, settings: PlanSettings = PlanSettings(),
                progress=None) -> Plan:
     """The plan of ``command_path`` on ``setup`` (not yet checked: :func:`check_plan`)."""
-    from ..analysis.obstacles import read_command_csv, read_command_target
+    from ..runs.obstacles import read_command_csv, read_command_target
     from ..experiments.swimmer import SwimmerConfig
     from ..runs.specs import CablesSpec
 

@@ -12,7 +12,7 @@ evaluates:
   learned and the polished command at each G);
 * ``obstacles_compliance_helps`` (slow): on the paper's pillar row, optimised commands, ``4 x 4``
   trials, P(traverse at G = 1) - P(traverse at G = 0) >= 0.25, the commands slowed to a period the
-  robot's spools can follow (:func:`swimkit.analysis.obstacles.executable`).
+  robot's spools can follow (:func:`swimkit.runs.obstacles.executable`).
 
 Each claim's record: ``holds``, ``value``, ``threshold``, ``margin`` (how far inside the claim the
 value lies, positive where it holds, in the value's units). With ``robustness = N`` it samples N
@@ -204,7 +204,7 @@ def mapped_claims(request: ClaimsRequest, cable=None, amplitude_deg=None) -> lis
 
 def obstacles_claim(request: ClaimsRequest) -> Claim:
     """``obstacles_compliance_helps``: optimised commands at G = 0 and 1 on the paper row."""
-    from ..analysis import obstacles as ob
+    from ..runs import obstacles as ob
     from ..experiments.obstacles_figure import ObstacleFigureConfig, optimised_commands
 
     base = ob.ObstacleConfig(robot=request.cable.actuator(), slack_ratio=request.cable.slack_ratio,

@@ -58,7 +58,7 @@ from ..joints.cable import DEFAULT_SLACK_RATIO, CableJoints
 from ..joints.paper_robot import JOINT_LIMIT_DEG
 from ..joints.servo import Robot, resolve_robot
 from ..provenance import provenance
-from ..runs.specs import CablesSpec
+from .specs import CablesSpec
 from ..validation import check_int, check_positive
 
 ENTRY_GAP = 0.01
