@@ -1,4 +1,4 @@
-"""Energetics (swimkit.analysis.energetics): the joints' potential, power balances per instant and per
+"""Energetics (swimkit.mechanics.energetics): the joints' potential, power balances per instant and per
 cycle, the viscous work against an independent closed form, and the pacing laws of both media."""
 
 import math
@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import swimkit as sk
-from swimkit.analysis.energetics import gait_energetics, towing_work, trajectory_energetics
+from swimkit.mechanics.energetics import gait_energetics, towing_work, trajectory_energetics
 from swimkit.experiments.swimmer import SwimmerConfig
 from swimkit.joints.base import torque_scale
 from test_connection import _ad_inv, _link_poses

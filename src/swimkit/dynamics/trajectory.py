@@ -128,15 +128,15 @@ class Trajectory:
 
     def energetics(self, discard: int = 2, mass: float | None = None):
         """Work, actuator work, elastic energy and efficiencies per cycle
-        (:func:`swimkit.analysis.energetics.trajectory_energetics`; ``mass`` in kg for the cost of
-        transport). Returns a :class:`~swimkit.analysis.energetics.CycleEnergetics`."""
-        from ..analysis.energetics import trajectory_energetics
+        (:func:`swimkit.mechanics.energetics.trajectory_energetics`; ``mass`` in kg for the cost of
+        transport). Returns a :class:`~swimkit.mechanics.energetics.CycleEnergetics`."""
+        from ..mechanics.energetics import trajectory_energetics
 
         return trajectory_energetics(self, discard=discard, mass=mass)[0]
 
     def power_series(self):
-        """Per-instant powers and elastic energy (:func:`swimkit.analysis.energetics.power_series`)."""
-        from ..analysis.energetics import power_series
+        """Per-instant powers and elastic energy (:func:`swimkit.mechanics.energetics.power_series`)."""
+        from ..mechanics.energetics import power_series
 
         return power_series(self)
 

@@ -24,7 +24,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..analysis.energetics import pacing_note
+from ..mechanics.energetics import pacing_note
 from ..dynamics.forward import simulate
 from ..dynamics.trajectory import Trajectory
 from ..errors import InputError
@@ -41,7 +41,7 @@ from ..provenance import provenance
 from ..joints.servo import resolve_robot
 from ..runs.specs import CablesSpec, JointsSpec, RigidSpec, SpringsSpec
 from ..validation import check_int, check_nonnegative, check_positive
-from . import predictions
+from ..mechanics import predictions
 from .swimmer import SwimmerConfig
 
 COMPLIANCE = ("rigid", "spring", "cable")
@@ -86,7 +86,7 @@ class CompliantRunConfig:
         Hard joint stops of the cable scheme at +-this angle, deg (the robot's 75 deg range);
         None for unbounded joints.
     mass_kg : float or None
-        Robot mass, kg, for the cost of transport (:mod:`swimkit.analysis.energetics`); None
+        Robot mass, kg, for the cost of transport (:mod:`swimkit.mechanics.energetics`); None
         reports none.
     robot : str
         How the cables are driven (:func:`swimkit.joints.servo.resolve_robot`): ``"paper"``
@@ -211,7 +211,7 @@ class CompliantRunResult:
         the direction grid of the exact body velocity, :mod:`swimkit.mechanics.directional`).
     frame_predictions : tuple of dict or None
         Per row, the predictions of the last cycle's loop in the base and the optimal frame
-        (:mod:`swimkit.experiments.predictions`), in BL (a JSON attribute of the file).
+        (:mod:`swimkit.mechanics.predictions`), in BL (a JSON attribute of the file).
 
     With frame ``"optimal"`` the displacements per cycle are the simulated ones seen in the optimal
     frame (each cycle's net motion conjugated by the frame offset at its start shape), and the
@@ -302,7 +302,7 @@ class CompliantRunResult:
 
     def energetics(self):
         """Work, actuator work, elastic energy and efficiencies per kept cycle of every row
-        (:func:`swimkit.analysis.energetics.trajectory_energetics`; the config's mass for the cost
+        (:func:`swimkit.mechanics.energetics.trajectory_energetics`; the config's mass for the cost
         of transport)."""
         return self.trajectory.energetics(self.config.discard, self.config.mass_kg)
 

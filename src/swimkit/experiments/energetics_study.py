@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..analysis.energetics import CycleEnergetics, gait_energetics, pacing_note
+from ..mechanics.energetics import CycleEnergetics, gait_energetics, pacing_note
 from ..gaits import CircleGait
 from ..optimize.emergent import EmergentProblem, optimize_emergent_gait
 from .compliance import PAPER_G, CompliantRunConfig

@@ -28,7 +28,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..analysis.energetics import CycleEnergetics, gait_energetics
+from ..mechanics.energetics import CycleEnergetics, gait_energetics
 from ..errors import ConvergenceError, InputError
 from ..joints import CableJoints, JointModel, LinearSpring, RigidJoints
 from ..joints.base import torque_scale

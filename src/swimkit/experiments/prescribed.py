@@ -30,7 +30,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from ..analysis.energetics import CycleEnergetics, gait_energetics
+from ..mechanics.energetics import CycleEnergetics, gait_energetics
 from ..errors import InputError
 from ..gaits import CircleGait, SampledGait, SerpenoidGait
 from ..gaits.base import Gait
@@ -46,7 +46,7 @@ from ..mechanics.fields import ConnectionField, ShapeGrid, compute_field
 from ..mechanics.frames import offset_and_gradient_at, transform_velocity
 from ..provenance import provenance
 from ..validation import check_int, check_range
-from . import predictions
+from ..mechanics import predictions
 from .swimmer import SwimmerConfig
 
 GAITS = ("circle", "serpenoid", "sampled")

@@ -9,7 +9,7 @@ of increasing ``alpha_i``; quasi-static balance requires ``torque = tau_env`` (t
 Conservative models also give their potential: ``energy(alpha, psi)`` returns the elastic energy
 ``E`` (J) with ``torque = -dE/dalpha`` and the actuators' torques conjugate to the command
 (:class:`JointEnergy`), so that the actuators' power is ``dE/dt + torque . alpha_dot``
-(:mod:`swimkit.analysis.energetics`).
+(:mod:`swimkit.mechanics.energetics`).
 """
 
 from __future__ import annotations

@@ -16,7 +16,7 @@ The optimum is reported with its exact and first-order displacement, beside the 
 square that fill the same box.
 
 Objectives (``EmergentProblem.objective``): ``"displacement"`` (above) or ``"efficiency"``, the
-towing efficiency (:mod:`swimkit.analysis.energetics`): in a rate-independent medium the forward
+towing efficiency (:mod:`swimkit.mechanics.energetics`): in a rate-independent medium the forward
 displacement per work into the medium ``d / W``; in a viscous one ``d |d| / W`` (:func:`efficiency_measure`:
 ``d / W`` has no optimum there, it grows as the loop shrinks to nothing).
 For the efficiency the fast stage needs the dissipation on the shape grid beside the connection:

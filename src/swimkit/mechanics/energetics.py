@@ -163,7 +163,7 @@ def towing_work(body: Body, medium: Medium, distance: np.ndarray, period: float)
     axis at the constant speed ``distance / period``: its dissipation at that speed times
     ``period``, from the medium's own law (``c_par L_tot U^2 T`` viscous without a head,
     ``C_F L_tot d`` granular)."""
-    from ..mechanics.forces import generalised_force
+    from .forces import generalised_force
 
     distance = np.asarray(distance, float)
     nj = body.n_joints
@@ -312,8 +312,8 @@ def gait_energetics(body: Body, medium: Medium, gaits: Gait | list, n_steps: int
 
     Rigid joints: the actuators are the joints, ``W_act = W``, no elastic energy.
     """
-    from ..mechanics.balance import balance
-    from ..mechanics.displacement import integrate_magnus, magnus_step_velocities
+    from .balance import balance
+    from .displacement import integrate_magnus, magnus_step_velocities
 
     _check_mass(mass)
     check_int("n_steps", n_steps, 4)

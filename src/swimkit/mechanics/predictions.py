@@ -28,10 +28,10 @@ from ..gaits.base import Gait
 from ..geometry import se2
 from ..geometry.body import Body
 from ..media.base import Medium
-from ..mechanics.directional import DirectionalField, compute_directional_field
-from ..mechanics.displacement import area_integral, line_integral
-from ..mechanics.fields import ConnectionField, ShapeGrid, compute_field
-from ..mechanics.frames import conjugate, offset_at, to_optimal_frame
+from .directional import DirectionalField, compute_directional_field
+from .displacement import area_integral, line_integral
+from .fields import ConnectionField, ShapeGrid, compute_field
+from .frames import conjugate, offset_at, to_optimal_frame
 
 FRAME_NAMES = ("average", "middle", "optimal")
 
