@@ -5,8 +5,8 @@ from math import radians
 import pytest
 
 import swimkit as sk
-from swimkit.experiments import compliance
-from swimkit.experiments.swimmer import SwimmerConfig
+from swimkit.runs import compliance
+from swimkit.runs.swimmer import SwimmerConfig
 
 
 @pytest.fixture(scope="session")

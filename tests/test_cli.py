@@ -217,7 +217,8 @@ def test_reproduce_quick(tmp_path, capsys):
 def test_numerical_failure_is_reported_not_hidden(tmp_path, capsys, monkeypatch):
     """A solver failure in one table row or one figure is shown in the report; reproduce exits 1."""
     from swimkit.errors import ConvergenceError
-    from swimkit.experiments import circle_table, prescribed
+    from swimkit.experiments import circle_table
+    from swimkit.runs import prescribed
 
     real_run = prescribed.run
 

@@ -139,7 +139,7 @@ def test_a_directory_in_place_of_an_output_file_is_refused(capsys, tmp_path):
 
 
 def test_a_full_disk_leaves_no_partial_outputs(capsys, tmp_path, monkeypatch):
-    from swimkit.experiments import compliance
+    from swimkit.runs import compliance
 
     real = compliance.write_table
 
@@ -156,7 +156,7 @@ def test_a_full_disk_leaves_no_partial_outputs(capsys, tmp_path, monkeypatch):
 
 def test_a_failed_computation_leaves_no_outputs(capsys, tmp_path, monkeypatch):
     from swimkit.errors import ConvergenceError
-    from swimkit.experiments import compliance
+    from swimkit.runs import compliance
 
     def fails(config, progress=None):
         raise ConvergenceError("Newton did not converge (test)")

@@ -177,7 +177,7 @@ def test_a_batch_row_gives_the_result_it_has_alone(engine):
     (0.5, 5) N m/rad spring batch was measured against the stiff row's torque scale: its
     displacement moved by 0.2 % and on 4 elements per link its Newton iteration failed.)"""
     import swimkit as sk
-    from swimkit.experiments.swimmer import SwimmerConfig
+    from swimkit.runs.swimmer import SwimmerConfig
     from swimkit.gaits import CircleGait
 
     body, medium = SwimmerConfig(medium="granular", elements_per_link=4).build()

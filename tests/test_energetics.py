@@ -8,7 +8,7 @@ import pytest
 
 import swimkit as sk
 from swimkit.mechanics.energetics import gait_energetics, towing_work, trajectory_energetics
-from swimkit.experiments.swimmer import SwimmerConfig
+from swimkit.runs.swimmer import SwimmerConfig
 from swimkit.joints.base import torque_scale
 from test_connection import _ad_inv, _link_poses
 

@@ -14,8 +14,8 @@ import pytest
 from cli_helpers import assert_one_line_error
 from swimkit.cli import main
 from swimkit.errors import InputError
-from swimkit.experiments import prescribed
-from swimkit.experiments.swimmer import SwimmerConfig
+from swimkit.runs import prescribed
+from swimkit.runs.swimmer import SwimmerConfig
 from swimkit.explorer import ExplorerConfig, build, pack, periodic_second_derivatives, render_page
 from swimkit.gaits import CircleGait, SampledGait, read_gait_csv, write_gait_csv
 from swimkit.mechanics.directional import _periodic_basis

@@ -36,7 +36,7 @@ from selenium.webdriver.chrome.service import Service  # noqa: E402
 from selenium.webdriver.common.action_chains import ActionChains  # noqa: E402
 from selenium.webdriver.common.by import By  # noqa: E402
 
-from swimkit.experiments.swimmer import SwimmerConfig  # noqa: E402
+from swimkit.runs.swimmer import SwimmerConfig  # noqa: E402
 from swimkit.explorer import ExplorerConfig, build, pack, render_page  # noqa: E402
 from swimkit.gaits import SampledGait  # noqa: E402
 

@@ -102,7 +102,7 @@ def test_height_colour_scale_is_fixed_by_the_medium():
     """Two granular fields on different grids and ranges share one colour scale (so they compare
     by colour), the medium's stated limit; without a limit the scale is the data's percentile."""
     from swimkit.experiments import field_figure
-    from swimkit.experiments.swimmer import SwimmerConfig
+    from swimkit.runs.swimmer import SwimmerConfig
     from swimkit.plotting.fields import plot_height
 
     limits = []

@@ -11,10 +11,10 @@ import pytest
 from cli_helpers import assert_one_line_error, run_json
 from swimkit.cli import main
 from swimkit.errors import InputError
-from swimkit.experiments.compliance import CompliantRunConfig, load, run
-from swimkit.experiments.prescribed import PrescribedConfig
-from swimkit.experiments.prescribed import run as run_rigid
-from swimkit.experiments.swimmer import SwimmerConfig
+from swimkit.runs.compliance import CompliantRunConfig, load, run
+from swimkit.runs.prescribed import PrescribedConfig
+from swimkit.runs.prescribed import run as run_rigid
+from swimkit.runs.swimmer import SwimmerConfig
 
 SW = SwimmerConfig(medium="granular", n_links=5, link_length=0.06, elements_per_link=6)
 GAIT = dict(gait="serpenoid", amplitude_deg=30.0, wave_number=1.0)

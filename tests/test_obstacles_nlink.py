@@ -15,7 +15,7 @@ from swimkit.cli import main
 from swimkit.dynamics.forward import simulate
 from swimkit.environment import PillarContact, PillarLayout, WorldForce, paper_row
 from swimkit.errors import InputError
-from swimkit.experiments.swimmer import SwimmerConfig
+from swimkit.runs.swimmer import SwimmerConfig
 from swimkit.gaits import CircleGait
 from swimkit.gaits.serpenoid import SerpenoidGait
 from swimkit.geometry.body import Body

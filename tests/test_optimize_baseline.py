@@ -10,9 +10,10 @@ import pytest
 
 from swimkit.cli import main
 from swimkit.errors import InputError
-from swimkit.experiments import compliance, optimize_run
+from swimkit.experiments import optimize_run
+from swimkit.runs import compliance
 from swimkit.experiments.optimize_run import OptimizeConfig
-from swimkit.experiments.swimmer import SwimmerConfig
+from swimkit.runs.swimmer import SwimmerConfig
 from swimkit.optimize.commands import SynthesisSettings
 from swimkit.optimize.emergent import EmergentProblem
 

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from swimkit.errors import ConvergenceError, InputError
-from swimkit.experiments.swimmer import SwimmerConfig
+from swimkit.runs.swimmer import SwimmerConfig
 from swimkit.gaits import FourierGait, SerpenoidGait
 from swimkit.optimize.chain import (ChainProblem, from_gait, optimize_chain_gait, serpenoid_coefficients,
                                     single_loop_measures, to_gait)

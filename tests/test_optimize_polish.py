@@ -10,7 +10,7 @@ from swimkit.dynamics.forward import simulate
 from swimkit.experiments import optimize_run
 from swimkit.experiments.optimize_run import OptimizeConfig, shortfall
 from swimkit.gaits import FourierGait
-from swimkit.experiments.swimmer import SwimmerConfig
+from swimkit.runs.swimmer import SwimmerConfig
 from swimkit.optimize.commands import JOINT_LIMIT_TOLERANCE_DEG, CommandCheck, SynthesisSettings
 from swimkit.optimize.emergent import EmergentProblem
 

@@ -8,7 +8,7 @@ import pytest
 
 import swimkit.optimize.commands as commands
 from swimkit.errors import ConvergenceError
-from swimkit.experiments.swimmer import SwimmerConfig
+from swimkit.runs.swimmer import SwimmerConfig
 from swimkit.gaits import CircleGait
 from swimkit.optimize.commands import RetrySettings, TrialCounts, cable_joints_for_target
 

@@ -95,7 +95,7 @@ def _same_joints(a, b) -> None:
 def test_cables_build_is_the_configs_former_builder():
     cmd, medium, L = _command(), plastic_spheres_6mm(), 0.10
     G = (0.0, 0.5, 1.25)
-    # experiments/compliance.py before: CableJoints.for_command(cmd, np.asarray(G_values), ...)
+    # runs/compliance.py before: CableJoints.for_command(cmd, np.asarray(G_values), ...)
     before = CableJoints.for_command(cmd, np.asarray(G, float), medium, L, k_skin=None, k_cable=None,
                                      slack_ratio=1.7, joint_limit=math.radians(75.0))
     _same_joints(specs.CablesSpec(G=G).build(cmd, medium, L), before)
@@ -131,7 +131,7 @@ def test_springs_and_rigid_build_the_former_models():
 
 
 def test_compliant_config_builds_through_the_spec():
-    from swimkit.experiments.compliance import CompliantRunConfig
+    from swimkit.runs.compliance import CompliantRunConfig
 
     from swimkit.joints.servo import Robot
 
@@ -152,7 +152,7 @@ def test_G_is_checked_once_with_its_name_and_range(G):
 
 def test_the_configs_check_G_through_the_spec():
     from swimkit.runs.obstacles import ObstacleConfig
-    from swimkit.experiments.compliance import CompliantRunConfig
+    from swimkit.runs.compliance import CompliantRunConfig
 
     for make in (lambda: CompliantRunConfig(G_values=(0.5, -1.0)), lambda: ObstacleConfig(G=-1.0)):
         with pytest.raises(InputError, match=r"G \(CablesSpec\) must be >= 0 dimensionless"):
@@ -187,7 +187,7 @@ def test_paper_robot_numbers_are_in_one_place():
         DEFAULT_PULLEY_RADIUS, DEFAULT_NOMINAL_LENGTH, DEFAULT_SPOOL_DIAMETER)
     from swimkit.analysis.calibration import CalibrationModel
     from swimkit.runs.obstacles import ObstacleConfig
-    from swimkit.experiments.compliance import CompliantRunConfig
+    from swimkit.runs.compliance import CompliantRunConfig
     from swimkit.explorer.data import ExplorerConfig
     from swimkit.optimize.chain import ChainProblem
     from swimkit.optimize.emergent import EmergentProblem

@@ -20,7 +20,7 @@ import pytest
 from swimkit.dynamics.forward import simulate
 from swimkit.engine import DEFAULT_SETTINGS
 from swimkit.errors import ConvergenceError
-from swimkit.experiments.swimmer import SwimmerConfig
+from swimkit.runs.swimmer import SwimmerConfig
 from swimkit.io.objects import from_json
 from swimkit.optimize.commands import cable_joints_for_target
 

@@ -136,7 +136,7 @@ def run(args) -> int:
             result.to_netcdf(outputs.path(files[0]))
             model, row = None, 0
             if args.model:
-                from ..experiments.compliance import CompliantRunResult
+                from ..runs.compliance import CompliantRunResult
 
                 model = CompliantRunResult.from_netcdf(args.model)
                 row = int(np.argmin(np.abs(model.G - G[0])))

@@ -91,7 +91,7 @@ def rules() -> list:
 def config_from_args(args):
     from ..runs import obstacles as ob
     from ..environment.pillars import LAYOUTS, read_csv
-    from ..experiments.prescribed import build_gait
+    from ..runs.prescribed import build_gait
 
     swimmer = opt.swimmer(args)
     reference = None

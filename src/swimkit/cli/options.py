@@ -292,8 +292,8 @@ def compliance_rules(default: str, limit_any: bool = False) -> list[Rule]:
 
 
 def swimmer(args):
-    """The :class:`~swimkit.experiments.swimmer.SwimmerConfig` of the medium and body options."""
-    from ..experiments.swimmer import SwimmerConfig
+    """The :class:`~swimkit.runs.swimmer.SwimmerConfig` of the medium and body options."""
+    from ..runs.swimmer import SwimmerConfig
 
     return SwimmerConfig(medium=value(args, "medium"), drag_ratio=args.drag_ratio,
                          drag_coefficient=args.drag_coefficient, head=args.head, frame=value(args, "frame"),

@@ -112,9 +112,9 @@ def write_trial_out(args, trajectory, target, outputs: Outputs) -> dict:
 
 
 def compliant_config(args, compliance: str, G_values: tuple | None = None, stiffness=None):
-    """The :class:`~swimkit.experiments.compliance.CompliantRunConfig` of the shared options
+    """The :class:`~swimkit.runs.compliance.CompliantRunConfig` of the shared options
     (``G_values`` None: ``--G``, or its declared default)."""
-    from ..experiments.compliance import CompliantRunConfig
+    from ..runs.compliance import CompliantRunConfig
 
     cycles, discard = opt.cycles_and_discard(args)
     G_values = (opt.value(args, "G"),) if G_values is None else tuple(G_values)
@@ -150,7 +150,7 @@ def estimate_seconds(config) -> float:
 
 
 def run_compliant(args, config, progress, desc: str):
-    from ..experiments import compliance
+    from ..runs import compliance
 
     seconds = estimate_seconds(config)
     if seconds > ESTIMATE_SECONDS:
@@ -174,7 +174,7 @@ def compute(args, progress):
     preset = opt.apply_preset(args, DEFAULT_COMPLIANCE)
     kind = opt.compliance(args, DEFAULT_COMPLIANCE)
     if kind == "rigid":
-        from ..experiments import prescribed
+        from ..runs import prescribed
 
         path = opt.gait_file(args)
         sampled = None
@@ -190,7 +190,7 @@ def compute(args, progress):
         result = prescribed.run(config)
         record, summary = result.to_dict(), prescribed.format_summary(result)
     else:
-        from ..experiments import compliance
+        from ..runs import compliance
 
         config = compliant_config(args, kind, stiffness=args.stiffness)
         result = run_compliant(args, config, progress, f"{kind} joints")

@@ -48,7 +48,7 @@ def _config(args):
 
 def json_record(result) -> dict:
     """The ``--json`` object of a sweep's result (without the files): one row per swept value."""
-    from ..experiments import compliance
+    from ..runs import compliance
 
     return {"rows": compliance.json_rows(result), "engine": compliance.engine(result), "elapsed_s": result.elapsed_s,
             "parameters": compliance.run_parameters(result), "provenance": result.provenance}
@@ -71,7 +71,7 @@ def run(args) -> int:
     outputs = Outputs(args.force)
     paths = outputs.directory(args.out, "--out", FILES)
     config, desc = _config(args)
-    from ..experiments import compliance
+    from ..runs import compliance
 
     progress = for_args(args, NAME)
     with outputs:

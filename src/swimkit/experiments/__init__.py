@@ -14,10 +14,11 @@ from pathlib import Path
 from typing import Any, Callable, Mapping
 
 from ..errors import InputError
-from . import (circle_table, claims, compliance, energetics_study, field_figure, nlink_optimum, obstacle_mechanism, obstacles_figure,
+from . import (circle_table, claims, energetics_study, field_figure, nlink_optimum, obstacle_mechanism, obstacles_figure,
                optimization)
 from ..optimize.emergent import EmergentProblem
-from .swimmer import SwimmerConfig
+from ..runs import compliance as _compliance
+from ..runs.swimmer import SwimmerConfig
 
 
 @dataclass(frozen=True)
@@ -97,18 +98,23 @@ def _circle_summary(result: circle_table.CircleTableResult) -> str:
     return circle_table.markdown(result) + f"\n\nComputed in {result.elapsed_s:.2f} s."
 
 
-def _compliance_config(quick: bool) -> compliance.CompliantRunConfig:
+#: G values drawn by Fig. G (joint traces) and Fig. shape (emergent loops), as in the paper.
+FIG_G_VALUES = (0.0, 0.25, 1.0)
+FIG_SHAPE_VALUES = (0.0, 0.25, 0.75, 1.25)
+
+
+def _compliance_config(quick: bool) -> _compliance.CompliantRunConfig:
     """The paper's study: granular, paper robot, circle A = 60 deg, T = 10 s, cable scheme at the
     paper's G values, 7 cycles with the first 2 discarded."""
     if quick:
-        return compliance.CompliantRunConfig(cycles=3, discard=1, steps_per_cycle=100, grid_points=15)
-    return compliance.CompliantRunConfig(G_values=compliance.PAPER_G, cycles=7, discard=2)
+        return _compliance.CompliantRunConfig(cycles=3, discard=1, steps_per_cycle=100, grid_points=15)
+    return _compliance.CompliantRunConfig(G_values=_compliance.PAPER_G, cycles=7, discard=2)
 
 
-def _compliance_plot(result: compliance.CompliantRunResult, out_dir: Path) -> list[Path]:
+def _compliance_plot(result: _compliance.CompliantRunResult, out_dir: Path) -> list[Path]:
     out_dir = Path(out_dir)
     csv_path, nc_path = out_dir / "compliance.csv", out_dir / "compliance.nc"
-    compliance.write_table(result, csv_path, nc_path)
+    _compliance.write_table(result, csv_path, nc_path)
     return [_plot('save_joint_traces')(result, out_dir / "fig_G.png"),
             _plot('save_emergent_loops')(result, out_dir / "fig_shape.png"),
             _plot('save_displacement_vs_G')(result, out_dir / "fig_velo.png"), csv_path, nc_path]
@@ -129,16 +135,16 @@ def _one_png(save: Callable[[Any, Path], Path], name: str) -> Callable[[Any, Pat
     return plot
 
 
-def _compliance_summary(result: compliance.CompliantRunResult) -> str:
-    p = compliance.run_parameters(result)
+def _compliance_summary(result: _compliance.CompliantRunResult) -> str:
+    p = _compliance.run_parameters(result)
     cfg = result.config
-    return (compliance.markdown(result)
+    return (_compliance.markdown(result)
             + f"\n\nCable scheme: k_skin = {p['k_skin_n_m_per_rad']:.3g} N m/rad, k_cable = "
             f"{p['k_cable_n_m_per_rad']:.3g} N m/rad, slack ratio {p['slack_ratio']:g}; commanded circle "
             f"A = {cfg.amplitude_deg:g} deg, T = {cfg.period:g} s; {cfg.cycles} cycles x {cfg.steps_per_cycle} "
             f"steps, first {cfg.discard} discarded (spread = std over the kept cycles); predictions of the last "
             f"cycle's emergent loop from a {cfg.grid_points} x {cfg.grid_points} connection field. "
-            f"Computed in {result.elapsed_s:.2f} s with the {compliance.engine(result)} engine.")
+            f"Computed in {result.elapsed_s:.2f} s with the {_compliance.engine(result)} engine.")
 
 
 def _optimization_config(quick: bool) -> optimization.OptimizationStudyConfig:
@@ -276,20 +282,20 @@ FIGURES: dict[str, FigureSpec] = {
                 "predictions."),
     "compliance": FigureSpec(
         "compliance", _COMPLIANCE_DESC + ": Figs. G, shape and Velo with the table",
-        _compliance_config, compliance.run, _compliance_plot,
+        _compliance_config, _compliance.run, _compliance_plot,
         ("fig_G.png", "fig_shape.png", "fig_velo.png", "compliance.csv", "compliance.nc"), _compliance_summary,
         captions={"fig_G.png": _FIG_G_CAPTION, "fig_shape.png": _FIG_SHAPE_CAPTION, "fig_velo.png": _FIG_VELO_CAPTION}),
     "fig-G": FigureSpec(
         "fig-G", "Fig. G: commanded and emergent joint angles at G = 0, 0.25, 1, compliant region shaded",
-        _compliance_config, compliance.run, _one_png(_plot('save_joint_traces'), "fig_G.png"),
+        _compliance_config, _compliance.run, _one_png(_plot('save_joint_traces'), "fig_G.png"),
         ("fig_G.png",), _compliance_summary, in_reproduce=False, caption=_FIG_G_CAPTION),
     "fig-shape": FigureSpec(
         "fig-shape", "Fig. shape: emergent shape-space loops at G = 0, 0.25, 0.75, 1.25 over the commanded circle",
-        _compliance_config, compliance.run, _one_png(_plot('save_emergent_loops'), "fig_shape.png"),
+        _compliance_config, _compliance.run, _one_png(_plot('save_emergent_loops'), "fig_shape.png"),
         ("fig_shape.png",), _compliance_summary, in_reproduce=False, caption=_FIG_SHAPE_CAPTION),
     "fig-velo": FigureSpec(
         "fig-velo", "Fig. Velo: displacement per cycle against G, RFT simulation and height-function prediction",
-        _compliance_config, compliance.run, _one_png(_plot('save_displacement_vs_G'), "fig_velo.png"),
+        _compliance_config, _compliance.run, _one_png(_plot('save_displacement_vs_G'), "fig_velo.png"),
         ("fig_velo.png",), _compliance_summary, in_reproduce=False, caption=_FIG_VELO_CAPTION),
     "optimization": FigureSpec(
         "optimization", "gait optimisation under compliance: circular vs optimised commands across G "
@@ -371,4 +377,4 @@ def get(name: str) -> FigureSpec:
         raise InputError(f"figure must be one of {sorted(FIGURES)}, got {name!r}") from None
 
 
-__all__ = ["FigureSpec", "FIGURES", "get", "reproduce_names", "SwimmerConfig"]
+__all__ = ["FigureSpec", "FIGURES", "get", "reproduce_names"]

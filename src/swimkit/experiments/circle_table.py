@@ -4,7 +4,7 @@ For each medium and amplitude: the exact SE(2) displacement, the height-function
 total-curvature area integrals, the line integral of the connection and the line integral of
 the exact body velocity (all forward, in BL). Viscous rows use the pointwise path; granular rows
 share one connection field on a grid covering the largest amplitude (see
-:mod:`swimkit.experiments.prescribed`).
+:mod:`swimkit.runs.prescribed`).
 
 ``run(config) -> CircleTableResult``; ``plot(result, out_dir) -> [paths]`` writes
 ``circle_table.png`` (displacement vs amplitude with the predictions), ``circle_table.csv`` and
@@ -22,8 +22,8 @@ from pathlib import Path
 from ..errors import ConvergenceError
 from ..mechanics.fields import compute_field
 from ..validation import check_range
-from . import prescribed
-from .swimmer import SwimmerConfig
+from ..runs import prescribed
+from ..runs.swimmer import SwimmerConfig
 
 COLUMNS = ("displacement_per_cycle_bl", "height_function_prediction_bl", "total_curvature_prediction_bl",
            "line_integral_prediction_bl", "velocity_line_integral_prediction_bl", "rotation_per_cycle_rad")

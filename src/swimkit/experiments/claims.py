@@ -42,7 +42,7 @@ from ..media.granular import GranularMedium
 from ..media.presets import plastic_spheres_6mm
 from ..provenance import provenance
 from ..runs.specs import CablesSpec
-from .swimmer import SwimmerConfig
+from ..runs.swimmer import SwimmerConfig
 
 _PRESET = plastic_spheres_6mm()
 

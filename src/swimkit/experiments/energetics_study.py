@@ -19,9 +19,9 @@ import numpy as np
 from ..mechanics.energetics import CycleEnergetics, gait_energetics, pacing_note
 from ..gaits import CircleGait
 from ..optimize.emergent import EmergentProblem, optimize_emergent_gait
-from .compliance import PAPER_G, CompliantRunConfig
-from .compliance import run as run_compliance
-from .swimmer import SwimmerConfig
+from ..runs.compliance import PAPER_G, CompliantRunConfig
+from ..runs.compliance import run as run_compliance
+from ..runs.swimmer import SwimmerConfig
 
 
 @dataclass(frozen=True)

@@ -18,7 +18,7 @@ from ..mechanics.frames import to_optimal_frame
 from ..mechanics.planes import ShapePlane, serpenoid_radius
 from ..errors import InputError
 from ..validation import check_int, check_range
-from .swimmer import SwimmerConfig
+from ..runs.swimmer import SwimmerConfig
 
 #: Default grid points per axis. Viscous fields are a linear solve (101 x 101 in < 1 s); the
 #: granular field needs a nonlinear solve per shape and direction (61 x 61 in ~3 s, 101 x 101 in

@@ -18,7 +18,7 @@ import numpy as np
 from ..geometry.body import body_geometry
 from ..optimize.chain import ChainOptimum, ChainProblem, optimize_chain_gait
 from ..provenance import provenance
-from .swimmer import SwimmerConfig
+from ..runs.swimmer import SwimmerConfig
 
 
 @dataclass(frozen=True)

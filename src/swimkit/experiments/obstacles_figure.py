@@ -33,7 +33,7 @@ from ..gaits.circle import CircleGait
 from ..optimize.commands import SynthesisSettings, cable_joints_for_target, synthesize_commands
 from ..optimize.emergent import EmergentProblem, optimize_emergent_gait
 from ..provenance import provenance
-from .swimmer import SwimmerConfig
+from ..runs.swimmer import SwimmerConfig
 
 FIGURE_PROBLEM = EmergentProblem(grid_points=21, order=3, starts=2, refine=False)
 FIGURE_SYNTHESIS = SynthesisSettings(iterations=8, verify_cycles=3, discard=1)

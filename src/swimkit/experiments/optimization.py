@@ -6,7 +6,7 @@ across G.
 2. For every G, the command that realises it through the cable scheme
    (:func:`swimkit.optimize.commands.synthesize_commands`, all G in one batched learning loop),
    verified by forward simulation: displacement per cycle and RMS shape error.
-3. The circular command at the same G values (:mod:`swimkit.experiments.compliance`).
+3. The circular command at the same G values (:mod:`swimkit.runs.compliance`).
 
 A result saves to one netCDF file (:meth:`OptimizationStudyResult.to_netcdf`) and loads back
 equal (:func:`load`); wall times are not stored (NaN on load).
@@ -30,8 +30,8 @@ from ..optimize.commands import (JOINT_LIMIT_TOLERANCE_DEG, EndToEndResult, Synt
 from ..optimize.emergent import EmergentOptimum, EmergentProblem, GaitScore, optimize_emergent_gait
 from ..provenance import provenance
 from ..validation import check_nonnegative
-from . import compliance
-from .swimmer import SwimmerConfig
+from ..runs import compliance
+from ..runs.swimmer import SwimmerConfig
 
 
 @dataclass(frozen=True)
@@ -132,7 +132,7 @@ class OptimizationStudyResult:
         and polished (``polished_*``) commands at the root with units, the commands, optimum,
         config and joints as JSON records, the optimum's connection field in group
         ``optimum_field`` and the circular-command study in group ``circle``
-        (:meth:`~swimkit.experiments.compliance.CompliantRunResult.to_netcdf`). No timings."""
+        (:meth:`~swimkit.runs.compliance.CompliantRunResult.to_netcdf`). No timings."""
         _to_dataset(self).to_netcdf(path, engine="h5netcdf")
         self.optimum.field.to_dataset().to_netcdf(path, mode="a", group="optimum_field", engine="h5netcdf")
         self.circle.to_netcdf(path, group="circle")

@@ -42,10 +42,10 @@ from ..optimize.chain import ChainOptimum, ChainProblem, optimize_chain_gait
 from ..optimize.emergent import EmergentOptimum, EmergentProblem, GaitScore, optimize_emergent_gait
 from ..provenance import provenance
 from ..validation import check_int, check_nonnegative, check_positive, check_range
-from .swimmer import SwimmerConfig
+from ..runs.swimmer import SwimmerConfig
 
 if TYPE_CHECKING:
-    from .compliance import CompliantRunConfig, CompliantRunResult
+    from ..runs.compliance import CompliantRunConfig, CompliantRunResult
 
 COMPLIANCE = ("rigid", "spring", "cable")
 #: Smallest relative gain in displacement for which another polish round is run.
@@ -322,7 +322,7 @@ def run(config: OptimizeConfig, progress=None, circle: "CompliantRunConfig | Non
         ``progress(done, total)`` within a stage (e.g. :class:`swimkit.cli.progress.Progress`).
     circle : CompliantRunConfig, optional
         The circular-command baseline beside the optimum (``swimkit optimize``'s
-        ``circular_command_*``): simulated by :func:`swimkit.experiments.compliance.run` after the
+        ``circular_command_*``): simulated by :func:`swimkit.runs.compliance.run` after the
         optimisation, at its own G (one value), amplitude (deg), cycles and steps; skipped for
         ``N_j != 2`` joints (no circular command). Its config is not part of ``config`` (nor of
         the provenance).
@@ -411,7 +411,7 @@ def run(config: OptimizeConfig, progress=None, circle: "CompliantRunConfig | Non
     elapsed = time.perf_counter() - t0  # the optimisation's wall time, without the baseline
     baseline = None
     if circle is not None and chain is None:
-        from . import compliance
+        from ..runs import compliance
 
         if len(circle.G_values) != 1:
             raise InputError(f"the circular-command baseline runs at one G, got {len(circle.G_values)}", "circle")

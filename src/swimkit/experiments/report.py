@@ -21,7 +21,7 @@ from typing import Callable
 from ..errors import SwimkitError
 from ..provenance import run_record
 from . import FIGURES, FigureSpec, get, reproduce_names
-from .swimmer import MEDIA, SwimmerConfig
+from ..runs.swimmer import MEDIA, SwimmerConfig
 
 REPORT = "report.md"
 

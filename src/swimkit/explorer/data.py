@@ -32,7 +32,7 @@ import numpy as np
 
 from .._version import __version__
 from ..errors import InputError
-from ..experiments.swimmer import SwimmerConfig
+from ..runs.swimmer import SwimmerConfig
 from ..joints.paper_robot import JOINT_LIMIT_DEG
 from ..mechanics.directional import DEFAULT_DIRECTIONS, DirectionalField, compute_directional_field
 from ..mechanics.fields import ConnectionField, ShapeGrid, _not_a_knot_second_derivatives, compute_field
@@ -166,7 +166,7 @@ def _optimum(config: ExplorerConfig, fld_base: ConnectionField | None) -> dict:
 def _emergent(config: ExplorerConfig, fld: ConnectionField) -> list:
     """The circular command through the cable scheme at every G (one batched simulation)."""
     from ..dynamics.forward import simulate
-    from ..experiments.compliance import CompliantRunConfig
+    from ..runs.compliance import CompliantRunConfig
 
     body, medium = config.swimmer.build()
     run = CompliantRunConfig(swimmer=config.swimmer, compliance="cable", G_values=config.G_values,

@@ -195,7 +195,7 @@ def build_plan(command_path: str | Path, setup: RobotSetup, settings: PlanSettin
                progress=None) -> Plan:
     """The plan of ``command_path`` on ``setup`` (not yet checked: :func:`check_plan`)."""
     from ..runs.obstacles import read_command_csv, read_command_target
-    from ..experiments.swimmer import SwimmerConfig
+    from ..runs.swimmer import SwimmerConfig
     from ..runs.specs import CablesSpec
 
     robot = setup.robot

@@ -97,7 +97,7 @@ def plot_emergent_loops(result, G_values=(0.0, 0.25, 0.75, 1.25), axes=None):
 
 def plot_displacement_vs_G(result, ax=None):
     """Displacement per cycle (BL) against G: RFT simulation (with spread) and predictions."""
-    from ..experiments.compliance import sweep_axis
+    from ..runs.compliance import sweep_axis
 
     ax = _new_axes(ax, figsize=(4.8, 3.6))
     axis_name, G = sweep_axis(result)

@@ -57,7 +57,7 @@ def plot_measured_loops(result, ax=None, simulated=None, row: int = 0) -> list:
 def plot_measured_displacement_vs_G(G: Sequence[float], results: Sequence, model=None, ax=None) -> list:
     """Measured displacement per cycle against G: one :class:`TrackingResult` per G value (mean
     and standard deviation over its trials), over a compliance study ``model``
-    (:class:`~swimkit.experiments.compliance.CompliantRunResult`) when given."""
+    (:class:`~swimkit.runs.compliance.CompliantRunResult`) when given."""
     from .compliance import plot_displacement_vs_G
 
     if len(G) != len(results):

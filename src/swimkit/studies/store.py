@@ -49,7 +49,7 @@ SKIPPED_KEYS = ("elapsed_s",)
 def _units(key: str) -> tuple[str, str]:
     """``(units, long_name)`` of a record key: the compliance table's when it has the key, else
     from the key's unit suffix (``_bl`` body lengths, ``_deg``, ``_rad``, ``_j``, ``_m``, ``_s``, ...)."""
-    from ..experiments.compliance import TABLE_VARIABLES
+    from ..runs.compliance import TABLE_VARIABLES
 
     if key in TABLE_VARIABLES:
         return TABLE_VARIABLES[key]

@@ -56,8 +56,8 @@ class SwimmerConfig:
     n_links : int
         Number of links, 2 to 12 (default 3, the paper's robot: 2 joints). The optimiser needs
         exactly 3 links (2 joints); fields of more joints need a plane of shape space, and so does
-        the optimal frame (a field's grid: the runs of :mod:`~swimkit.experiments.prescribed` and
-        :mod:`~swimkit.experiments.compliance` refuse it for other than 3 links,
+        the optimal frame (a field's grid: the runs of :mod:`~swimkit.runs.prescribed` and
+        :mod:`~swimkit.runs.compliance` refuse it for other than 3 links,
         :meth:`require_grid_frame`).
     """
 

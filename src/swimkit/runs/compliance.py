@@ -39,7 +39,7 @@ from ..mechanics.fields import ConnectionField, ShapeGrid, compute_field
 from ..mechanics.frames import conjugate, offset_and_gradient_at, offset_at, transform_velocity
 from ..provenance import provenance
 from ..joints.servo import resolve_robot
-from ..runs.specs import CablesSpec, JointsSpec, RigidSpec, SpringsSpec
+from .specs import CablesSpec, JointsSpec, RigidSpec, SpringsSpec
 from ..validation import check_int, check_nonnegative, check_positive
 from ..mechanics import predictions
 from .swimmer import SwimmerConfig
@@ -556,11 +556,6 @@ def markdown(result: CompliantRunResult) -> str:
 
 
 # ---- helpers for the CLI and the figure registry ----------------------------------------------
-
-#: G values drawn by Fig. G (joint traces) and Fig. shape (emergent loops), as in the paper.
-FIG_G_VALUES = (0.0, 0.25, 1.0)
-FIG_SHAPE_VALUES = (0.0, 0.25, 0.75, 1.25)
-
 
 def _finite_or_none(x: float) -> float | None:
     x = float(x)
