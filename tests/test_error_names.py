@@ -11,7 +11,7 @@ import swimkit
 from cli_helpers import assert_one_line_error
 from swimkit.cli import PARAMETER_FLAGS, flag_message, main
 from swimkit.errors import InputError
-from swimkit.experiments.optimize_run import OptimizeConfig
+from swimkit.runs.optimize import OptimizeConfig
 from swimkit.runs.swimmer import SwimmerConfig
 from swimkit.mechanics.fields import ShapeGrid, compute_field
 from swimkit.validation import check_positive

@@ -49,7 +49,7 @@ def test_circle_and_optimal_frame_need_three_links():
         PrescribedConfig(swimmer=four, **GAIT)
     with pytest.raises(InputError, match="optimal"):
         CompliantRunConfig(swimmer=four, compliance="spring", stiffness=1.0, **GAIT)
-    from swimkit.experiments.optimize_run import OptimizeConfig
+    from swimkit.runs.optimize import OptimizeConfig
 
     with pytest.raises(InputError, match="optimal"):
         OptimizeConfig(swimmer=four)

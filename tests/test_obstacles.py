@@ -310,7 +310,7 @@ def test_paper_claim_on_the_default_row(tmp_path):
     circle G = 1: 0.00 (jam 1.00), circle G = 0: 1.00. The second half holds; the first does not
     (both traverse; the claim holds only with frictionless pillars in a one-at-a-time scan):
     recorded as an expected failure, not tuned away."""
-    from swimkit.experiments import optimize_run
+    from swimkit.runs import optimize as optimize_run
     from swimkit.optimize.emergent import EmergentProblem
 
     cmds = {}

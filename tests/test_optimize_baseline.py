@@ -1,5 +1,5 @@
 """The circular-command baseline of ``swimkit optimize`` is computed by the library
-(``optimize_run.run(config, circle=...)``), not by the CLI (issue 21)."""
+(``swimkit.runs.optimize.run(config, circle=...)``), not by the CLI (issue 21)."""
 
 import contextlib
 import io
@@ -10,9 +10,9 @@ import pytest
 
 from swimkit.cli import main
 from swimkit.errors import InputError
-from swimkit.experiments import optimize_run
+from swimkit.runs import optimize as optimize_run
 from swimkit.runs import compliance
-from swimkit.experiments.optimize_run import OptimizeConfig
+from swimkit.runs.optimize import OptimizeConfig
 from swimkit.runs.swimmer import SwimmerConfig
 from swimkit.optimize.commands import SynthesisSettings
 from swimkit.optimize.emergent import EmergentProblem

@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 
 from swimkit.dynamics.forward import simulate
-from swimkit.experiments import optimize_run
-from swimkit.experiments.optimize_run import OptimizeConfig, shortfall
+from swimkit.runs import optimize as optimize_run
+from swimkit.runs.optimize import OptimizeConfig, shortfall
 from swimkit.gaits import FourierGait
 from swimkit.runs.swimmer import SwimmerConfig
 from swimkit.optimize.commands import JOINT_LIMIT_TOLERANCE_DEG, CommandCheck, SynthesisSettings

@@ -80,7 +80,7 @@ def check(args) -> None:
 def compute(args, progress):
     """The optimisation of ``args`` and the circular command beside it: ``(record, result)``;
     ``record`` is the ``--json`` object without the files."""
-    from ..experiments import optimize_run
+    from ..runs import optimize as optimize_run
     from ..optimize.commands import SynthesisSettings
     from ..optimize.emergent import EmergentProblem
     from .simulate import ESTIMATE_SECONDS, compliant_config, estimate_seconds
@@ -129,7 +129,7 @@ def record(args, progress=None) -> dict:
 
 
 def run(args) -> int:
-    from ..experiments import optimize_run
+    from ..runs import optimize as optimize_run
 
     check(args)
     kind = opt.compliance(args, DEFAULT_COMPLIANCE)

@@ -327,7 +327,7 @@ def _polish(body, medium, joints, synth: SynthesisResult, optimum: EmergentOptim
             realised[i] = e.realised[0]
             commands[i] = e.commands[0]
         if config.traversal:  # the traversal-aware synthesis (docs/dynamics.md), kept where it goes further
-            from .optimize_run import _traversal_candidate
+            from ..runs.optimize import _traversal_candidate
 
             tv = _traversal_candidate(body, medium, row, optimum.gait, config.synthesis,
                                       math.degrees(config.problem.joint_limit))

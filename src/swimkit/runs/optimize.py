@@ -42,10 +42,10 @@ from ..optimize.chain import ChainOptimum, ChainProblem, optimize_chain_gait
 from ..optimize.emergent import EmergentOptimum, EmergentProblem, GaitScore, optimize_emergent_gait
 from ..provenance import provenance
 from ..validation import check_int, check_nonnegative, check_positive, check_range
-from ..runs.swimmer import SwimmerConfig
+from .swimmer import SwimmerConfig
 
 if TYPE_CHECKING:
-    from ..runs.compliance import CompliantRunConfig, CompliantRunResult
+    from .compliance import CompliantRunConfig, CompliantRunResult
 
 COMPLIANCE = ("rigid", "spring", "cable")
 #: Smallest relative gain in displacement for which another polish round is run.
@@ -411,7 +411,7 @@ def run(config: OptimizeConfig, progress=None, circle: "CompliantRunConfig | Non
     elapsed = time.perf_counter() - t0  # the optimisation's wall time, without the baseline
     baseline = None
     if circle is not None and chain is None:
-        from ..runs import compliance
+        from . import compliance
 
         if len(circle.G_values) != 1:
             raise InputError(f"the circular-command baseline runs at one G, got {len(circle.G_values)}", "circle")
