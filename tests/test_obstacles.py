@@ -12,7 +12,7 @@ import pytest
 from scipy.optimize import brentq
 
 import swimkit as sk
-from swimkit.analysis import obstacles as ob
+from swimkit.runs import obstacles as ob
 from swimkit.cli import main
 from swimkit.dynamics.forward import simulate
 from swimkit.environment import PillarContact, PillarLayout, WorldForce, paper_row, random_field, read_csv
@@ -310,7 +310,7 @@ def test_paper_claim_on_the_default_row(tmp_path):
     circle G = 1: 0.00 (jam 1.00), circle G = 0: 1.00. The second half holds; the first does not
     (both traverse; the claim holds only with frictionless pillars in a one-at-a-time scan):
     recorded as an expected failure, not tuned away."""
-    from swimkit.experiments import optimize_run
+    from swimkit.runs import optimize as optimize_run
     from swimkit.optimize.emergent import EmergentProblem
 
     cmds = {}

@@ -10,12 +10,12 @@ import math
 import numpy as np
 import pytest
 
-from swimkit.analysis import obstacles as ob
+from swimkit.runs import obstacles as ob
 from swimkit.cli import main
 from swimkit.dynamics.forward import simulate
 from swimkit.environment import PillarContact, PillarLayout, WorldForce, paper_row
 from swimkit.errors import InputError
-from swimkit.experiments.swimmer import SwimmerConfig
+from swimkit.runs.swimmer import SwimmerConfig
 from swimkit.gaits import CircleGait
 from swimkit.gaits.serpenoid import SerpenoidGait
 from swimkit.geometry.body import Body

@@ -89,9 +89,9 @@ def rules() -> list:
 
 
 def config_from_args(args):
-    from ..analysis import obstacles as ob
+    from ..runs import obstacles as ob
     from ..environment.pillars import LAYOUTS, read_csv
-    from ..experiments.prescribed import build_gait
+    from ..runs.prescribed import build_gait
 
     swimmer = opt.swimmer(args)
     reference = None
@@ -117,7 +117,7 @@ def config_from_args(args):
 
 
 def run(args) -> int:
-    from ..analysis import obstacles as ob
+    from ..runs import obstacles as ob
 
     opt.refuse_inapplicable(args, rules())
     outputs = Outputs(args.force)

@@ -28,7 +28,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..analysis.energetics import CycleEnergetics, gait_energetics
+from ..mechanics.energetics import CycleEnergetics, gait_energetics
 from ..errors import ConvergenceError, InputError
 from ..joints import CableJoints, JointModel, LinearSpring, RigidJoints
 from ..joints.base import torque_scale
@@ -322,7 +322,7 @@ def run(config: OptimizeConfig, progress=None, circle: "CompliantRunConfig | Non
         ``progress(done, total)`` within a stage (e.g. :class:`swimkit.cli.progress.Progress`).
     circle : CompliantRunConfig, optional
         The circular-command baseline beside the optimum (``swimkit optimize``'s
-        ``circular_command_*``): simulated by :func:`swimkit.experiments.compliance.run` after the
+        ``circular_command_*``): simulated by :func:`swimkit.runs.compliance.run` after the
         optimisation, at its own G (one value), amplitude (deg), cycles and steps; skipped for
         ``N_j != 2`` joints (no circular command). Its config is not part of ``config`` (nor of
         the provenance).
