@@ -138,6 +138,7 @@ def compliant_row(row, k0, k1, bdf2, h, t, alpha, qs, pose, psi, psi_dot0, scale
     for i in range(terms.kinds.shape[0]):
         if terms.kinds[i] == TERM_PILLARS:
             with_pillars = True
+    servo = joints.servo[0] > 0.0
     if k0 == 0:
         for j in range(nj):
             base[j] = alpha[row, 0, j]
@@ -163,12 +164,13 @@ def compliant_row(row, k0, k1, bdf2, h, t, alpha, qs, pose, psi, psi_dot0, scale
         for j in range(nj):
             target[j] = psi[row, k + 1, j]
         be = with_pillars and k > 0 and near_pillar(terms, body, ws, alpha[row, k], pose[row, k], qs[row, k], h)
+        sp0 = spool[row, k] if servo else ws.uspool  # the spools' state (no view without servos)
         if k == 0 or be:  # backward-Euler pose (first step; near a pillar: L-stable for the stiff contact)
             ctx = StepContext(MODE_COMPLIANT, base, dt, target, row, pose[row, k], zero3, h, t[k + 1], 1.0,
-                              spool[row, k], h)
+                              sp0, h)
         else:
             ctx = StepContext(MODE_COMPLIANT, base, dt, target, row, pose[row, k], qs[row, k, :3], 0.5 * h,
-                              t[k + 1], 1.0, spool[row, k], h)
+                              t[k + 1], 1.0, sp0, h)
         # 1. the extrapolated guess; 2. the previous step's velocity; 3. continuation in v0
         for i in range(npar):
             x[i] = qs[row, 0, i] if k == 0 else 2.0 * qs[row, k, i] - qs[row, k - 1, i]
@@ -187,7 +189,8 @@ def compliant_row(row, k0, k1, bdf2, h, t, alpha, qs, pose, psi, psi_dot0, scale
             step_pose(ctx, x, gnew)
             for i in range(3):
                 pose[row, k + 1, i] = gnew[i]
-            advance_spools(joints, row, alpha[row, k + 1], target, spool[row, k], h, ws, spool[row, k + 1])
+            if servo:
+                advance_spools(joints, row, alpha[row, k + 1], target, spool[row, k], h, ws, spool[row, k + 1])
             if with_pillars and capped_step(row, k, h, t, alpha, qs, pose, psi, scale, body, medium, joints, terms,
                                             settings, ws, x, spool):
                 filled[row, k + 1] = 0
