@@ -226,29 +226,24 @@ class Robot:
             voltage_V = 11.1             #   no_load_speed_rpm
             backdrive_efficiency = 0.5   # optional; also position_gain_per_s, backdrive_margin
         """
-        p = Path(path)
-        try:
-            data = tomllib.loads(p.read_text())
-        except OSError as exc:
-            raise InputError(f"robot file {str(p)!r} cannot be read: {exc.strerror}", "robot") from None
-        except tomllib.TOMLDecodeError as exc:
-            raise InputError(f"robot file {str(p)!r} is not valid TOML: {exc}", "robot") from None
-        top = {"name", "moment_arm_m", "spool_diameter_m", "joint_limit_deg", "servo"}
-        unknown = sorted(set(data) - top)
-        if unknown:
-            raise InputError(f"robot file {str(p)!r}: unknown key {unknown[0]!r} (allowed: {', '.join(sorted(top))})",
-                             "robot")
+        data, where = read_robot_file(path)
+        return cls.from_table(data, where, Path(path).stem)
+
+    @classmethod
+    def from_table(cls, data: dict, where: str, default_name: str = "robot") -> "Robot":
+        """The robot of a robot file's parsed table (:func:`read_robot_file`); ``where`` names the
+        file in messages."""
         sv = data.get("servo")
-        servo = None if sv is None else _servo_from_table(sv, str(p))
+        servo = None if sv is None else _servo_from_table(sv, where)
         base = cls.preset("paper")
         try:
-            return cls(str(data.get("name", p.stem)), servo,
+            return cls(str(data.get("name", default_name)), servo,
                        spool_diameter=float(data.get("spool_diameter_m", base.spool_diameter)),
                        moment_arm=float(data.get("moment_arm_m", base.moment_arm)),
                        joint_limit_deg=float(data.get("joint_limit_deg", base.joint_limit_deg)),
-                       sources={"file": str(p)})
+                       sources={"file": where})
         except (TypeError, ValueError) as exc:
-            raise InputError(f"robot file {str(p)!r}: {exc}", "robot") from None
+            raise InputError(f"robot file {where!r}: {exc}", "robot") from None
 
     @property
     def spool_radius(self) -> float:
@@ -275,6 +270,30 @@ class Robot:
                      max_cable_speed_m_per_s=self.servo.max_cable_speed(rs),
                      joint_rate_limit_rad_per_s=self.servo.joint_rate_limit(rs, r))
         return d
+
+
+#: The top-level keys of a robot file (docs/actuator.md); ``swimkit robot`` adds ``axis``.
+ROBOT_FILE_KEYS = frozenset({"name", "moment_arm_m", "spool_diameter_m", "joint_limit_deg", "servo"})
+
+
+def read_robot_file(path: str | Path, extra_keys: frozenset = frozenset()) -> tuple[dict, str]:
+    """``(table, where)`` of a robot TOML file: parsed, its top-level keys checked against
+    :data:`ROBOT_FILE_KEYS` and ``extra_keys`` (an unknown key or a file that cannot be read or
+    parsed is refused, naming it)."""
+    p = Path(path)
+    where = str(p)
+    try:
+        data = tomllib.loads(p.read_text())
+    except OSError as exc:
+        raise InputError(f"robot file {where!r} cannot be read: {exc.strerror}", "robot") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise InputError(f"robot file {where!r} is not valid TOML: {exc}", "robot") from None
+    allowed = ROBOT_FILE_KEYS | set(extra_keys)
+    unknown = sorted(set(data) - allowed)
+    if unknown:
+        raise InputError(f"robot file {where!r}: unknown key {unknown[0]!r} (allowed: {', '.join(sorted(allowed))})",
+                         "robot")
+    return data, where
 
 
 def resolve_robot(value: str | Path | Robot) -> Robot:
@@ -314,4 +333,4 @@ def _servo_from_table(sv: dict, where: str) -> SpoolServo:
                       model=str(sv.get("model", "custom")), source=where, **extra)
 
 
-__all__ = ["SpoolServo", "Robot", "resolve_robot", "ROBOT_PRESETS", "XL430_TABLE"]
+__all__ = ["SpoolServo", "Robot", "resolve_robot", "read_robot_file", "ROBOT_FILE_KEYS", "ROBOT_PRESETS", "XL430_TABLE"]

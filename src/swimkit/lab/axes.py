@@ -18,12 +18,11 @@ joint 2, zero offset 2048 (mid first turn, where an XL430 in extended mode start
 
 from __future__ import annotations
 
-import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 
 from ..errors import InputError
-from ..joints.servo import Robot, _servo_from_table
+from ..joints.servo import Robot, read_robot_file
 from .xl430 import EXTENDED_POSITION_RANGE
 
 SIDES = ("left", "right")
@@ -115,17 +114,7 @@ def _axis(entry, where: str, i: int) -> Axis:
 def setup_from_toml(path: str | Path) -> RobotSetup:
     """The robot and axes of a robot file (the keys of :meth:`Robot.from_toml` and ``[[axis]]``)."""
     p = Path(path)
-    try:
-        data = tomllib.loads(p.read_text())
-    except OSError as exc:
-        raise InputError(f"robot file {str(p)!r} cannot be read: {exc.strerror}", "robot") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise InputError(f"robot file {str(p)!r} is not valid TOML: {exc}", "robot") from None
-    top = {"name", "moment_arm_m", "spool_diameter_m", "joint_limit_deg", "servo", "axis"}
-    unknown = sorted(set(data) - top)
-    if unknown:
-        raise InputError(f"robot file {str(p)!r}: unknown key {unknown[0]!r} (allowed: {', '.join(sorted(top))})",
-                         "robot")
+    data, where = read_robot_file(p, frozenset({"axis"}))
     entries = data.get("axis")
     axes = None
     if entries is not None:
@@ -135,17 +124,7 @@ def setup_from_toml(path: str | Path) -> RobotSetup:
         ids = [a.id for a in axes]
         if len(set(ids)) != len(ids):
             raise InputError(f"robot file {str(p)!r}: [[axis]] ids must differ, got {ids}", "robot")
-    sv = data.get("servo")
-    servo = None if sv is None else _servo_from_table(sv, str(p))
-    base = Robot.preset("paper")
-    try:
-        robot = Robot(str(data.get("name", p.stem)), servo,
-                      spool_diameter=float(data.get("spool_diameter_m", base.spool_diameter)),
-                      moment_arm=float(data.get("moment_arm_m", base.moment_arm)),
-                      joint_limit_deg=float(data.get("joint_limit_deg", base.joint_limit_deg)),
-                      sources={"file": str(p)})
-    except (TypeError, ValueError) as exc:
-        raise InputError(f"robot file {str(p)!r}: {exc}", "robot") from None
+    robot = Robot.from_table(data, where, p.stem)
     return RobotSetup(robot, axes)
 
 
