@@ -336,9 +336,11 @@ def crossing_cycles(layout: PillarLayout, body, free_dx_bl: float) -> float:
 
 
 def evaluate_run(traj, row: int, free, free_row: int, layout: PillarLayout, contact: PillarContact, body,
-                 offset: float, phase_deg: float, window_cycles: int | None = WINDOW_CYCLES) -> ObstacleRun:
+                 offset: float, phase_deg: float, window_cycles: int | None = WINDOW_CYCLES,
+                 actuation=None) -> ObstacleRun:
     """The outcome and metrics of row ``row`` of the obstacle trajectory ``traj`` against row
-    ``free_row`` of the free trajectory ``free`` (same command, G and start phase)."""
+    ``free_row`` of the free trajectory ``free`` (same command, G and start phase). ``actuation``:
+    ``traj.actuation(discard=0)`` if already computed (it covers the whole batch)."""
     t, pose, alpha = traj.t, traj.pose[row], traj.alpha[row]
     T = traj.period
     n = traj.steps_per_cycle
@@ -363,26 +365,22 @@ def evaluate_run(traj, row: int, free, free_row: int, layout: PillarLayout, cont
     # saturation
     sat_frac, sat_int, saturated = list(zeros), [[] for _ in range(nj)], False
     joints = traj.joints
-    if traj.spool is not None:  # a joint is saturated while a spool of its cables is stalled
-        st = traj.actuation(discard=0).stalled[row]
-        sat = st[:, 0::2] | st[:, 1::2]
-        sat_frac = [float(v) for v in sat.mean(axis=0)]
-        sat_int = [_intervals(sat[:, j], t) for j in range(sat.shape[1])]
-        for k in range(ncyc):
-            if np.any(sat[k * n:(k + 1) * n].mean(axis=0) > SATURATION_FRACTION):
-                saturated = True
+    act = {}
+    sat = None
+    if isinstance(joints, CableJoints):
+        actuation = traj.actuation(discard=0) if actuation is None else actuation
+        a = actuation.summary(row)
+        act = {k: a[k] for k in ("stall_fraction", "backdriven_fraction", "peak_cable_tension_n")}
+        if traj.spool is not None:  # a joint is saturated while a spool of its cables is stalled
+            st = actuation.stalled[row]
+            sat = st[:, 0::2] | st[:, 1::2]
     elif isinstance(joints, TorqueLimited):
         sat = joints.take(np.array([row])).saturated(alpha[None], traj.psi[row][None])[0] if joints.batch_size \
             else joints.saturated(alpha, traj.psi[row])
+    if sat is not None:
         sat_frac = [float(v) for v in sat.mean(axis=0)]
         sat_int = [_intervals(sat[:, j], t) for j in range(sat.shape[1])]
-        for k in range(ncyc):
-            if np.any(sat[k * n:(k + 1) * n].mean(axis=0) > SATURATION_FRACTION):
-                saturated = True
-    act = {}
-    if traj.spool is not None or (isinstance(joints, CableJoints) and not isinstance(joints, TorqueLimited)):
-        a = traj.actuation(discard=0).summary(row)
-        act = {k: a[k] for k in ("stall_fraction", "backdriven_fraction", "peak_cable_tension_n")}
+        saturated = any(np.any(sat[k * n:(k + 1) * n].mean(axis=0) > SATURATION_FRACTION) for k in range(ncyc))
     dpc = np.diff(x[::n]) / BL
     kept = dpc[2:] if dpc.size > 2 else dpc
     common = dict(offset_m=float(offset), phase_deg=float(phase_deg), saturated=saturated,
@@ -557,9 +555,12 @@ def run(config: ObstacleConfig, offsets=(0.0,), phases_deg=(0.0,), progress=None
                 trajs.append(None)
                 failures.append({"offset_m": float(oo[b]), "phase_deg": float(pp[b]), "error": str(exc)})
         traj = next(t for t, _ in (x for x in trajs if x is not None))
+    # the actuators' series once per trajectory (a batch shares one)
+    actuations = {id(tr): tr.actuation(discard=0) for tr, _ in (x for x in trajs if x is not None)
+                  if isinstance(tr.joints, CableJoints)}
     runs = tuple(evaluate_run(tr, r, free, free_row[float(pp[b])], layout, contact, body, oo[b], pp[b],
-                              config.window_cycles) for b, (tr, r) in ((b, x) for b, x in enumerate(trajs)
-                                                                       if x is not None))
+                              config.window_cycles, actuations.get(id(tr)))
+                 for b, (tr, r) in ((b, x) for b, x in enumerate(trajs) if x is not None))
     if not runs:
         raise ConvergenceError(f"obstacles: every one of the {nb} runs failed to converge ({failures[0]['error']})")
     prov = provenance(config=config.parameters(), layout=layout.describe(), cycles=cycles, frame=body.frame,
